@@ -1,0 +1,1 @@
+"""blocksim's built-in block libraries, registered through the ``blocksim.blocks`` entry points."""

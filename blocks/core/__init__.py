@@ -1,0 +1,6 @@
+"""Generic blocks: sources, math, linear, discrete, lookup, routing, logic, sinks.
+
+Importing this package registers them (entry point ``core`` of ``blocksim.blocks``).
+"""
+
+from . import linear, math  # noqa: F401

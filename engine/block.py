@@ -1,0 +1,211 @@
+"""The block contract: metadata a checker can read, and pure numeric kernels.
+
+A block class declares
+- ``Params``: a pydantic model of its parameters (validated once, at build time);
+- ``inputs`` / ``outputs``: ports with a width (``None`` = inherited) and a unit;
+- ``feedthrough``: for each output, the inputs it depends on at the same instant
+  (``None`` = every output depends on every input);
+- its sample time, state sizes and initial states (methods, so they may depend on
+  parameters and on the port widths resolved by the engine);
+- ``record()``: the numeric parameter record the kernels receive (a ``NamedTuple`` of
+  floats, ints and float64 arrays, defined at module level so numba can cache it);
+- three kernels, plain functions without ``self`` (static methods), numba-compatible,
+  that never allocate and never keep state:
+
+  ``output(t, x, z, u, p, y)``      writes the block's outputs ``y``
+  ``derivative(t, x, z, u, p, dx)``  writes ``dx/dt`` of the continuous state ``x``
+  ``update(t, x, z, u, p)``          advances the discrete state ``z`` in place
+
+``u`` is the concatenation of the block's input ports (in declared order), ``y`` the
+concatenation of its outputs, ``x``/``z`` its slices of the engine-owned state vectors.
+The engine owns every state vector; a block is stateless between calls.
+
+Semantics of a discrete block (period T, offset o): at each hit t = o + n*T the engine
+first computes every block's outputs (``output`` sees the current ``z``), then calls
+``update`` of every block that has a hit, in execution order. Between hits its outputs
+are held (zero-order hold).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, NamedTuple
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+Kernel = Any  # a plain function; numba-compatible
+
+
+class BlockParams(BaseModel):
+    """Base of every block's ``Params``: unknown keys and non-finite floats are errors."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+
+
+@dataclass(frozen=True)
+class Port:
+    """A typed port: float64 vector of ``width`` elements (``None`` = inherited).
+
+    ``unit`` is a pint unit string (``"N*m"``, ``"rad/s"``, ``"1"`` for dimensionless);
+    ``None`` means the port takes any unit (generic blocks).
+    """
+
+    name: str
+    width: int | None = 1
+    unit: str | None = None
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class SampleTime:
+    """When a block runs. ``kind``: continuous, discrete, inherited or constant."""
+
+    kind: str
+    period: float = 0.0
+    offset: float = 0.0
+
+    @staticmethod
+    def continuous() -> SampleTime:
+        return SampleTime("continuous")
+
+    @staticmethod
+    def discrete(period: float, offset: float = 0.0) -> SampleTime:
+        if not (period > 0 and math.isfinite(period)):
+            raise ValueError(f"a discrete period must be positive and finite, got {period}")
+        if not (0 <= offset < period):
+            raise ValueError(f"a discrete offset must be in [0, period), got {offset}")
+        return SampleTime("discrete", float(period), float(offset))
+
+    @staticmethod
+    def inherited() -> SampleTime:
+        return SampleTime("inherited")
+
+    @staticmethod
+    def constant() -> SampleTime:
+        return SampleTime("constant")
+
+    def __str__(self) -> str:
+        if self.kind == "discrete":
+            off = f", offset {self.offset:g} s" if self.offset else ""
+            return f"discrete {self.period:g} s{off}"
+        return self.kind
+
+
+class EmptyRecord(NamedTuple):
+    """Record of a block whose kernels need no parameters."""
+
+    unused: float = 0.0
+
+
+@dataclass
+class Block:
+    """Base class of every block. Subclasses set the class attributes and kernels."""
+
+    name: str
+    params: BlockParams
+    widths: dict[str, int] = field(default_factory=dict)
+
+    type_name: ClassVar[str] = ""
+    Params: ClassVar[type[BlockParams]] = BlockParams
+    inputs: ClassVar[tuple[Port, ...]] = ()
+    outputs: ClassVar[tuple[Port, ...]] = ()
+    feedthrough: ClassVar[dict[str, tuple[str, ...]] | None] = None
+
+    output: ClassVar[Kernel | None] = None
+    derivative: ClassVar[Kernel | None] = None
+    update: ClassVar[Kernel | None] = None
+
+    # --- metadata that may depend on parameters (override when it does) -------------
+    def input_ports(self) -> tuple[Port, ...]:
+        return self.inputs
+
+    def output_ports(self) -> tuple[Port, ...]:
+        return self.outputs
+
+    def direct_feedthrough(self) -> dict[str, tuple[str, ...]]:
+        """Output port name → input port names it reads at the same instant."""
+        if self.feedthrough is None:
+            names = tuple(p.name for p in self.input_ports())
+            return {p.name: names for p in self.output_ports()}
+        return dict(self.feedthrough)
+
+    def sample_time(self) -> SampleTime:
+        return SampleTime.inherited()
+
+    def infer_output_widths(self, input_widths: dict[str, int]) -> dict[str, int]:
+        """Widths of the outputs, given the input widths known so far.
+
+        Outputs declared ``None`` take the width of the inherited-width inputs once all
+        of those are known. Blocks whose output width comes from a parameter override
+        this. The engine calls it until every width is known; return only what is known.
+        """
+        inherited = [p.name for p in self.input_ports() if p.width is None]
+        known = [input_widths[n] for n in inherited if n in input_widths]
+        common = max(known) if inherited and len(known) == len(inherited) else None
+        out: dict[str, int] = {}
+        for port in self.output_ports():
+            if port.width is not None:
+                out[port.name] = port.width
+            elif common is not None:
+                out[port.name] = common
+        return out
+
+    def check_widths(self, widths: dict[str, int]) -> str | None:
+        """Return a message if the resolved port widths are not acceptable."""
+        inherited = [p.name for p in self.input_ports() if p.width is None]
+        values = {widths[n] for n in inherited}
+        outs = {widths[p.name] for p in self.output_ports() if p.width is None}
+        if len(values | outs) > 1:
+            listed = ", ".join(f"{n}={widths[n]}" for n in inherited)
+            return f"inputs of inherited width must share one width ({listed})"
+        return None
+
+    # --- sizes and initial values (called after widths are resolved) -------------------
+    def width(self, port: str) -> int:
+        return self.widths[port]
+
+    def n_cstates(self) -> int:
+        return 0
+
+    def n_dstates(self) -> int:
+        return 0
+
+    def initial_cstates(self) -> np.ndarray:
+        return np.zeros(self.n_cstates())
+
+    def initial_dstates(self) -> np.ndarray:
+        return np.zeros(self.n_dstates())
+
+    def record(self) -> NamedTuple:
+        return EmptyRecord()
+
+    # --- conveniences -------------------------------------------------------------------
+    @classmethod
+    def summary(cls) -> str:
+        doc = (cls.__doc__ or "").strip()
+        return doc.splitlines()[0] if doc else ""
+
+    def __str__(self) -> str:
+        return f"{self.name} ({self.type_name})"
+
+
+def as_array(values: Any) -> np.ndarray:
+    """Parameter value (scalar or sequence) → 1-D float64 array."""
+    return np.atleast_1d(np.asarray(values, dtype=np.float64)).ravel().copy()
+
+
+def Param(default: Any = ..., *, unit: str | None = None, description: str = "", **kw: Any) -> Any:
+    """A block parameter: pydantic ``Field`` carrying its unit in the metadata.
+
+    ``unit`` is a pint unit string shown by ``blocksim blocks`` and in the docs.
+    Physical values get no default (pass none); switches and options may.
+    """
+    extra = {"unit": unit} if unit else None
+    return Field(default, description=description, json_schema_extra=extra, **kw)
+
+
+def param_unit(params_cls: type[BlockParams], name: str) -> str | None:
+    extra = params_cls.model_fields[name].json_schema_extra
+    return extra.get("unit") if isinstance(extra, dict) else None  # type: ignore[return-value]

@@ -1,0 +1,1 @@
+"""Package data: standard drive cycles (see cycles/README.md for provenance)."""
