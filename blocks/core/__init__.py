@@ -3,4 +3,4 @@
 Importing this package registers them (entry point ``core`` of ``blocksim.blocks``).
 """
 
-from . import linear, math  # noqa: F401
+from . import discrete, linear, logic, lookup, math, routing, sinks, sources  # noqa: F401

@@ -1,1 +1,3 @@
-"""mechanical blocks."""
+"""Mechanical blocks: rotor mechanics, gearbox."""
+
+from . import gearbox, mechanics  # noqa: F401

@@ -1,0 +1,1 @@
+"""Control: current_control."""

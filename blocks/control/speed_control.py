@@ -1,0 +1,1 @@
+"""Control: speed_control."""

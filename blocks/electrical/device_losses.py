@@ -1,0 +1,1 @@
+"""Electrical: device_losses."""

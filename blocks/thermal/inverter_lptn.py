@@ -1,0 +1,1 @@
+"""Thermal: inverter_lptn."""
