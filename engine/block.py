@@ -23,7 +23,9 @@ The engine owns every state vector; a block is stateless between calls.
 Semantics of a discrete block (period T, offset o): at each hit t = o + n*T the engine
 first computes every block's outputs (``output`` sees the current ``z``), then calls
 ``update`` of every block that has a hit, in execution order. Between hits its outputs
-are held (zero-order hold).
+are held (zero-order hold). A continuous or inherited-continuous block may also have a
+discrete state (a relay's on/off, a rate limiter's last output): its ``update`` runs at
+every major step (every base-step tick), after all outputs of that tick.
 """
 
 from __future__ import annotations
