@@ -1,0 +1,110 @@
+"""Python API: ``blocksim.load`` and ``blocksim.run`` (the CLI is a thin layer over these)."""
+
+from __future__ import annotations
+
+import datetime
+import platform
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import scipy
+
+from . import checks, model, plan
+from .backends.python import Interpreter
+from .errors import BlocksimError, DiagramError, SimulationError
+from .recorder import Recorder
+from .results import Results
+from .solvers.fixed import run_fixed
+from .solvers.variable import run_variable
+
+Source = str | Path | dict[str, Any]
+
+
+def load(source: Source | checks.Checked, overrides: dict[str, Any] | None = None,
+         solver: dict[str, Any] | None = None) -> checks.Checked:
+    """Load a diagram (path or dict), inline subsystems, evaluate and check it.
+
+    ``overrides`` maps parameter names (or ``block.param``) to values; ``solver`` updates
+    keys of the ``solver:`` section (e.g. ``{"method": "RK45"}``).
+    """
+    if isinstance(source, checks.Checked):
+        return source
+    m = model.build(source, overrides)
+    if solver:
+        try:
+            m.solver = m.solver.model_validate({**m.solver.model_dump(), **solver})
+        except Exception as exc:
+            raise DiagramError(f"solver settings: {exc}") from None
+    return checks.check(m)
+
+
+def _metadata(checked: checks.Checked, p: plan.Plan, backend: str) -> dict[str, Any]:
+    from . import __version__
+
+    s = checked.model.solver
+    return {
+        "diagram": checked.model.file or "<dict>",
+        "solver": s.method,
+        "step": p.h if s.fixed_step else None,
+        "rtol": None if s.fixed_step else s.rtol,
+        "atol": None if s.fixed_step else s.atol,
+        "t_end": p.t_end,
+        "n_steps": p.n_steps,
+        "log_interval": p.h * p.log_every,
+        "backend": backend,
+        "blocks": len(checked.model.blocks),
+        "blocksim": __version__,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+    }
+
+
+def run(source: Source | checks.Checked, t_end: float | None = None,
+        overrides: dict[str, Any] | None = None, solver: dict[str, Any] | None = None,
+        backend: str = "python", progress: Callable[[float, float], None] | None = None
+        ) -> Results:
+    """Simulate a diagram and return its logged signals.
+
+    Raises :class:`SimulationError` when the run stops part-way (a block raised, a value
+    became non-finite, Ctrl-C); its ``results`` attribute holds everything logged up to
+    that time.
+    """
+    checked = load(source, overrides, solver)
+    if backend != "python":
+        raise BlocksimError(f"unknown backend '{backend}' (available: python)")
+    p = plan.make_plan(checked, t_end)
+    it = Interpreter(p)
+    rec = Recorder(p)
+    meta = _metadata(checked, p, backend)
+    s = checked.model.solver
+
+    def tick(k: int) -> None:
+        if progress is not None:
+            progress(k * p.h, p.t_end)
+
+    start = time.perf_counter()
+    status, message, error = "ok", "", None
+    try:
+        if s.fixed_step:
+            run_fixed(it, rec, s.method, tick)
+        else:
+            meta.update(run_variable(it, rec, s.method, s.rtol, s.atol, s.max_step, tick))
+    except SimulationError as exc:
+        status, message, error = "failed", str(exc), exc
+    except KeyboardInterrupt as exc:
+        t_last = rec.time[rec.count - 1] if rec.count else 0.0
+        status, message = "interrupted", f"interrupted by the user after t = {t_last:.6g} s"
+        error = SimulationError(message, float(t_last))
+        error.__cause__ = exc
+    meta["wall_time_s"] = time.perf_counter() - start
+    times, data = rec.rows()
+    res = Results(times, data, list(p.log_columns), meta, status, message)
+    if error is not None:
+        error.results = res  # type: ignore[attr-defined]
+        raise error
+    return res

@@ -1,0 +1,1 @@
+"""Backends that execute a Plan: ``python`` (reference interpreter) and ``numba``."""

@@ -1,0 +1,113 @@
+"""The reference interpreter: calls each block's kernels in plan order, in Python.
+
+Every buffer and every view a kernel sees is made once, here; a step allocates nothing
+but what NumPy's scalar indexing does. This backend is the debugging path and the
+reference the compiled backend is compared with.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..errors import SimulationError
+from ..plan import BlockPlan, Plan
+
+
+class _Call:
+    """A block's kernels bound to its views of the engine's buffers."""
+
+    __slots__ = ("bp", "u", "idx", "x", "z", "y", "dx", "p", "out", "der", "upd")
+
+    def __init__(self, bp: BlockPlan, sig: np.ndarray, xs: np.ndarray, z: np.ndarray,
+                 dx: np.ndarray):
+        self.bp = bp
+        self.idx = bp.in_idx
+        self.u = np.zeros(len(bp.in_idx))
+        self.x = xs[bp.x[0]:bp.x[1]]
+        self.z = z[bp.z[0]:bp.z[1]]
+        self.y = sig[bp.y[0]:bp.y[1]]
+        self.dx = dx[bp.x[0]:bp.x[1]]
+        self.p = bp.record
+        block = bp.block
+        self.out = block.output
+        self.der = block.derivative
+        self.upd = block.update
+
+
+class Interpreter:
+    """Holds the run's state and evaluates outputs, derivatives and updates."""
+
+    def __init__(self, plan: Plan):
+        self.plan = plan
+        self.sig = np.zeros(plan.n_sig)
+        self.x = plan.x0.copy()  # state at the start of the current step
+        self.xs = plan.x0.copy()  # state the kernels see (stage value)
+        self.z = plan.z0.copy()
+        self.dx = np.zeros_like(self.x)
+        calls = [_Call(bp, self.sig, self.xs, self.z, self.dx) for bp in plan.blocks]
+        self._major = [calls[i] for i in plan.order if plan.blocks[i].has_output]
+        self._minor = [calls[i] for i in plan.minor]
+        self._derivs = [calls[i] for i in plan.derivs]
+        self._updates = [calls[i] for i in plan.updates]
+        self.current: str | None = None  # block being evaluated (for error messages)
+
+    def _fail(self, c: _Call, t: float, exc: Exception) -> SimulationError:
+        return SimulationError(
+            f"block '{c.bp.name}' ({c.bp.block.type_name}) raised {type(exc).__name__}: {exc} "
+            f"at t = {t:.9g} s", t, c.bp.name)
+
+    def outputs(self, k: int, t: float, major: bool) -> None:
+        calls = self._major if major else self._minor
+        sig = self.sig
+        for c in calls:
+            if major and not c.bp.due(k):
+                continue
+            np.take(sig, c.idx, out=c.u)
+            try:
+                c.out(t, c.x, c.z, c.u, c.p, c.y)
+            except Exception as exc:
+                raise self._fail(c, t, exc) from exc
+
+    def derivatives(self, t: float) -> np.ndarray:
+        sig = self.sig
+        for c in self._derivs:
+            np.take(sig, c.idx, out=c.u)
+            try:
+                c.der(t, c.x, c.z, c.u, c.p, c.dx)
+            except Exception as exc:
+                raise self._fail(c, t, exc) from exc
+        return self.dx
+
+    def updates(self, k: int, t: float) -> None:
+        sig = self.sig
+        for c in self._updates:
+            if not c.bp.due(k):
+                continue
+            np.take(sig, c.idx, out=c.u)
+            try:
+                c.upd(t, c.x, c.z, c.u, c.p)
+            except Exception as exc:
+                raise self._fail(c, t, exc) from exc
+
+    def check_finite(self, t: float) -> None:
+        """Raise naming the first block (in order) whose output or state is not finite."""
+        if np.isfinite(self.sig).all() and np.isfinite(self.xs).all():
+            return
+        for c in self._major:
+            bad = np.nonzero(~np.isfinite(c.y))[0]
+            if bad.size:
+                name = self.plan.describe_signal(c.bp.y[0] + int(bad[0]))
+                raise SimulationError(
+                    f"non-finite value ({c.y[bad[0]]}) in output '{name}' of block "
+                    f"'{c.bp.name}' ({c.bp.block.type_name}) at t = {t:.9g} s", t, c.bp.name)
+        for bp in self.plan.blocks:
+            seg = self.xs[bp.x[0]:bp.x[1]]
+            if seg.size and not np.isfinite(seg).all():
+                raise SimulationError(
+                    f"non-finite continuous state of block '{bp.name}' ({bp.block.type_name}) "
+                    f"at t = {t:.9g} s (the step may be too large for this system)", t, bp.name)
+
+    def state(self) -> dict[str, Any]:
+        return {"x": self.x.copy(), "z": self.z.copy()}

@@ -1,0 +1,348 @@
+"""Checks of a flat model: ports, single drivers, widths, units, rates, algebraic loops.
+
+The port graph (networkx) has a node per output port; an edge a → b means output b
+depends on output a at the same instant (a feeds an input that b reads directly).
+A cycle in it is an algebraic loop. Execution order is a topological order of blocks.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass, field
+from fractions import Fraction
+from functools import lru_cache
+
+import networkx as nx
+
+from .block import Block, Port, SampleTime
+from .errors import DiagramError, Diagnostic, Location
+from .model import Connection, Model, PortRef
+
+
+@dataclass
+class Checked:
+    """A model that passed every check, with what the planner needs."""
+
+    model: Model
+    drivers: dict[PortRef, Connection]  # input port → its connection
+    widths: dict[PortRef, int]  # every port's width
+    rates: dict[str, SampleTime]  # resolved sample time of every block
+    order: list[str]  # execution order (a block may appear twice, see _order)
+    base_step: float
+    graph: nx.DiGraph = field(repr=False)
+
+
+def _ports(block: Block) -> tuple[dict[str, Port], dict[str, Port]]:
+    return ({p.name: p for p in block.input_ports()}, {p.name: p for p in block.output_ports()})
+
+
+def _port_error(block: Block, port: str, kind: str, names: list[str], where: Location) -> Diagnostic:
+    close = difflib.get_close_matches(port, names, n=2, cutoff=0.5)
+    hint = f" Did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+    have = ", ".join(names) or "(none)"
+    return Diagnostic(
+        f"block '{block.name}' ({block.type_name}) has no {kind} '{port}'.{hint} "
+        f"Its {kind}s: {have}",
+        where,
+    )
+
+
+def check_connections(model: Model) -> tuple[dict[PortRef, Connection], list[Diagnostic]]:
+    errors: list[Diagnostic] = []
+    drivers: dict[PortRef, Connection] = {}
+    for conn in model.connections:
+        src_block, dst_block = model.blocks[conn.src[0]], model.blocks[conn.dst[0]]
+        ins_src, outs_src = _ports(src_block)
+        ins_dst, _ = _ports(dst_block)
+        ok = True
+        if conn.src[1] not in outs_src:
+            kind_hint = " (that is an input)" if conn.src[1] in ins_src else ""
+            d = _port_error(src_block, conn.src[1], "output", list(outs_src), conn.where)
+            errors.append(Diagnostic(d.message + kind_hint, d.where))
+            ok = False
+        if conn.dst[1] not in ins_dst:
+            errors.append(_port_error(dst_block, conn.dst[1], "input", list(ins_dst), conn.where))
+            ok = False
+        if not ok:
+            continue
+        if conn.dst in drivers:
+            first = drivers[conn.dst]
+            errors.append(Diagnostic(
+                f"input '{conn.dst[0]}.{conn.dst[1]}' is connected twice: from "
+                f"'{first.src[0]}.{first.src[1]}' ({first.where}) and from "
+                f"'{conn.src[0]}.{conn.src[1]}'. An input takes one signal; add the two with a "
+                "math.sum block if that is what you mean.",
+                conn.where,
+            ))
+            continue
+        drivers[conn.dst] = conn
+    for name, block in model.blocks.items():
+        for port in block.input_ports():
+            if (name, port.name) not in drivers:
+                errors.append(Diagnostic(
+                    f"input '{port.name}' is not connected. Connect a signal to it "
+                    f"(`some_block.y -> {name}.{port.name}`), e.g. a sources.constant.",
+                    Location(model.where[name].file, model.where[name].line, name, port.name),
+                ))
+    return drivers, errors
+
+
+def resolve_widths(model: Model, drivers: dict[PortRef, Connection]
+                   ) -> tuple[dict[PortRef, int], list[Diagnostic]]:
+    """Propagate inherited widths to a fixed point; report conflicts and unknowns."""
+    widths: dict[PortRef, int] = {}
+    errors: list[Diagnostic] = []
+    while True:
+        changed = True
+        while changed:
+            changed = False
+            for name, block in model.blocks.items():
+                ins = {}
+                for port in block.input_ports():
+                    conn = drivers.get((name, port.name))
+                    if conn is not None and conn.src in widths:
+                        ins[port.name] = widths[conn.src]
+                for port, width in block.infer_output_widths(ins).items():
+                    if (name, port) not in widths:
+                        widths[(name, port)] = int(width)
+                        changed = True
+        # a loop of inherited widths: like Simulink, take the first open output as scalar
+        stateful = [(n, p.name) for n, b in model.blocks.items() for p in b.output_ports()
+                    if (n, p.name) not in widths and not b.direct_feedthrough().get(p.name)]
+        if not stateful:
+            break
+        widths[stateful[0]] = 1
+    for name, block in model.blocks.items():
+        where = model.where[name]
+        for port in block.output_ports():
+            if (name, port.name) not in widths:
+                errors.append(Diagnostic(
+                    f"cannot infer the width of output '{port.name}': it depends on inputs whose "
+                    "width is unknown (a loop of inherited widths?). Set the width on a block "
+                    "in the loop (e.g. the initial value of a delay, as a list).",
+                    Location(where.file, where.line, name, port.name)))
+        block_widths: dict[str, int] = {}
+        for port in block.input_ports():
+            conn = drivers.get((name, port.name))
+            if conn is None or conn.src not in widths:
+                continue
+            w = widths[conn.src]
+            widths[(name, port.name)] = w
+            block_widths[port.name] = w
+            if port.width is not None and port.width != w:
+                errors.append(Diagnostic(
+                    f"width mismatch: '{conn.src[0]}.{conn.src[1]}' has width {w} but "
+                    f"'{name}.{port.name}' takes width {port.width}. Use routing.selector or "
+                    "routing.mux/demux to adapt it.", conn.where))
+        if errors:
+            continue
+        for port in block.output_ports():
+            block_widths[port.name] = widths[(name, port.name)]
+        if len(block_widths) == len(block.input_ports()) + len(block.output_ports()):
+            msg = block.check_widths(block_widths)
+            if msg:
+                errors.append(Diagnostic(msg, Location(where.file, where.line, name)))
+            else:
+                block.widths = block_widths
+    return widths, errors
+
+
+@lru_cache(maxsize=1)
+def _unit_registry():  # built on first use: pint is slow to import
+    import pint
+
+    return pint.UnitRegistry()
+
+
+@lru_cache(maxsize=256)
+def _dimensionality(unit: str) -> str:
+    return str(_unit_registry().parse_units(unit).dimensionality)
+
+
+def check_units(model: Model, drivers: dict[PortRef, Connection]) -> list[Diagnostic]:
+    errors = []
+    for conn in drivers.values():
+        src = _ports(model.blocks[conn.src[0]])[1][conn.src[1]]
+        dst = _ports(model.blocks[conn.dst[0]])[0][conn.dst[1]]
+        if src.unit is None or dst.unit is None:
+            continue
+        try:
+            a, b = _dimensionality(src.unit), _dimensionality(dst.unit)
+        except Exception as exc:  # pint raises several types for bad strings
+            errors.append(Diagnostic(f"unit error on {conn}: {exc}", conn.where))
+            continue
+        if a != b:
+            errors.append(Diagnostic(
+                f"unit mismatch: '{conn.src[0]}.{conn.src[1]}' is in {src.unit} ({a}) but "
+                f"'{conn.dst[0]}.{conn.dst[1]}' expects {dst.unit} ({b}). Connect a signal of "
+                "the right quantity, or convert it with a math.gain.", conn.where))
+    return errors
+
+
+def port_graph(model: Model, drivers: dict[PortRef, Connection]) -> nx.DiGraph:
+    """Graph over output ports; edge a → b when b reads a directly (same instant)."""
+    g = nx.DiGraph()
+    for name, block in model.blocks.items():
+        for out, deps in block.direct_feedthrough().items():
+            g.add_node((name, out))
+            for inp in deps:
+                conn = drivers.get((name, inp))
+                if conn is not None:
+                    g.add_edge(conn.src, (name, out), via=(name, inp))
+    return g
+
+
+def algebraic_loops(g: nx.DiGraph, model: Model) -> list[Diagnostic]:
+    errors = []
+    for comp in nx.strongly_connected_components(g):
+        if len(comp) == 1:
+            node = next(iter(comp))
+            if not g.has_edge(node, node):
+                continue
+        cycle = nx.find_cycle(g.subgraph(comp))
+        steps = []
+        for a, b in cycle:
+            via = g.edges[a, b]["via"]
+            steps.append(f"{a[0]}.{a[1]} → {via[0]}.{via[1]}")
+        blocks = []
+        for a, _ in cycle:
+            if a[0] not in blocks:
+                blocks.append(a[0])
+        first = model.where[blocks[0]]
+        errors.append(Diagnostic(
+            f"algebraic loop through blocks {', '.join(blocks)}: "
+            f"{' → '.join(s for s in steps)} → (back to the start). Every block on it passes "
+            "its input straight to its output. Break it with a discrete.unit_delay (or another "
+            "block with state and no direct feedthrough, e.g. linear.first_order) on one of "
+            "these connections.",
+            Location(first.file, first.line, blocks[0])))
+    return errors
+
+
+def execution_order(model: Model, g: nx.DiGraph) -> list[str]:
+    """Blocks in an order that computes every output after what it reads.
+
+    Ordered at block granularity when possible; when two blocks depend on each other
+    through different ports (no algebraic loop at port level), the order follows the
+    output ports and a block may be computed more than once per step.
+    """
+    bg = nx.DiGraph()
+    bg.add_nodes_from(model.blocks)
+    for a, b in g.edges:
+        if a[0] != b[0]:
+            bg.add_edge(a[0], b[0])
+    try:
+        return list(nx.lexicographical_topological_sort(bg, key=list(model.blocks).index))
+    except nx.NetworkXUnfeasible:
+        order: list[str] = []
+        for node in nx.topological_sort(g):
+            if not order or order[-1] != node[0]:
+                order.append(node[0])
+        return order
+
+
+def resolve_rates(model: Model, drivers: dict[PortRef, Connection], order: list[str]
+                  ) -> dict[str, SampleTime]:
+    """Inherited sample times from the inputs: continuous wins, equal discrete rates stay."""
+    rates: dict[str, SampleTime] = {}
+    for name, block in model.blocks.items():
+        st = block.sample_time()
+        if st.kind != "inherited":
+            rates[name] = st
+    pending = [n for n in dict.fromkeys(order) if n not in rates]
+    for _ in range(len(pending) + 1):
+        progressed = False
+        for name in pending:
+            if name in rates:
+                continue
+            block = model.blocks[name]
+            srcs = [drivers[(name, p.name)].src[0] for p in block.input_ports()]
+            known = [rates[s] for s in srcs if s in rates]
+            if any(r.kind == "continuous" for r in known):
+                rates[name] = SampleTime.continuous()
+            elif len(known) == len(srcs):
+                discrete = {r for r in known if r.kind == "discrete"}
+                if not discrete:
+                    rates[name] = SampleTime.constant()
+                elif len(discrete) == 1:
+                    rates[name] = discrete.pop()
+                else:
+                    rates[name] = SampleTime.continuous()
+            else:
+                continue
+            progressed = True
+        if not progressed:
+            break
+    for name in pending:  # inherited around loops without a rate-giving block
+        rates.setdefault(name, SampleTime.continuous())
+    return rates
+
+
+def gcd_of(values: list[float]) -> float:
+    fracs = [Fraction(v).limit_denominator(10**12) for v in values]
+    num = 0
+    den = 1
+    for f in fracs:
+        den = den * f.denominator // math.gcd(den, f.denominator)
+    for f in fracs:
+        num = math.gcd(num, f.numerator * (den // f.denominator))
+    return num / den
+
+
+def base_step(model: Model, rates: dict[str, SampleTime]) -> tuple[float, list[Diagnostic]]:
+    """The base step and errors for periods/offsets that are not multiples of it."""
+    discrete = {n: r for n, r in rates.items() if r.kind == "discrete"}
+    solver = model.solver
+    if solver.fixed_step:
+        if solver.step is not None:
+            h = solver.step
+        elif discrete and not any(r.kind == "continuous" for r in rates.values()):
+            h = gcd_of([v for r in discrete.values() for v in (r.period, r.offset) if v > 0])
+        else:
+            return 0.0, [Diagnostic(
+                f"solver '{solver.method}' needs `step:` (the base step in s) under `solver:`",
+                Location(model.file))]
+    else:
+        times = [v for r in discrete.values() for v in (r.period, r.offset) if v > 0]
+        if model.log.interval:
+            times.append(model.log.interval)
+        h = gcd_of(times) if times else solver.t_end
+    errors = []
+    for name, r in discrete.items():
+        for what, value in (("period", r.period), ("offset", r.offset)):
+            ratio = value / h
+            if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio):
+                where = model.where[name]
+                errors.append(Diagnostic(
+                    f"discrete {what} {value:g} s is not an integer multiple of the base step "
+                    f"{h:g} s. Choose a base step that divides it (e.g. {gcd_of([value, h]):g} s) "
+                    f"or change the {what}.", Location(where.file, where.line, name)))
+    if model.log.interval:
+        ratio = model.log.interval / h
+        if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio) or round(ratio) < 1:
+            errors.append(Diagnostic(
+                f"log interval {model.log.interval:g} s is not a multiple of the base step "
+                f"{h:g} s", Location(model.file)))
+    return h, errors
+
+
+def check(model: Model) -> Checked:
+    """Run every check; raise DiagramError listing all problems found."""
+    drivers, errors = check_connections(model)
+    if errors:
+        raise DiagramError(errors)
+    widths, errors = resolve_widths(model, drivers)
+    errors += check_units(model, drivers)
+    if errors:
+        raise DiagramError(errors)
+    g = port_graph(model, drivers)
+    errors = algebraic_loops(g, model)
+    if errors:
+        raise DiagramError(errors)
+    order = execution_order(model, g)
+    rates = resolve_rates(model, drivers, order)
+    h, errors = base_step(model, rates)
+    if errors:
+        raise DiagramError(errors)
+    return Checked(model, drivers, widths, rates, order, h, g)

@@ -1,0 +1,204 @@
+"""Safe evaluation of parameter expressions, without ``eval``.
+
+An expression is parsed with :mod:`ast` and walked; only these constructs are allowed:
+numbers, names of parameters (dotted names for included parameter sets, e.g.
+``machine.L_d``), the constants ``pi``, ``e``, ``inf``, unary/binary ``+ - * / // % **``,
+calls of a fixed set of math functions, and lists (evaluated to float arrays).
+Anything else (attributes of objects, subscripts, lambdas, comprehensions, strings,
+``__import__``) is rejected with a message that names the construct.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import operator
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+Value = float | list[Any]
+
+CONSTANTS: dict[str, float] = {"pi": math.pi, "e": math.e, "inf": math.inf}
+
+FUNCTIONS: dict[str, Callable[..., float]] = {
+    "sqrt": math.sqrt,
+    "exp": math.exp,
+    "log": math.log,
+    "log10": math.log10,
+    "sin": math.sin,
+    "cos": math.cos,
+    "tan": math.tan,
+    "asin": math.asin,
+    "acos": math.acos,
+    "atan": math.atan,
+    "atan2": math.atan2,
+    "sinh": math.sinh,
+    "cosh": math.cosh,
+    "tanh": math.tanh,
+    "abs": abs,
+    "min": min,
+    "max": max,
+    "radians": math.radians,
+    "degrees": math.degrees,
+    "hypot": math.hypot,
+    "floor": math.floor,
+    "ceil": math.ceil,
+    "round": round,
+}
+
+_BINARY: dict[type[ast.operator], Callable[[Any, Any], Any]] = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.FloorDiv: operator.floordiv,
+    ast.Mod: operator.mod,
+    ast.Pow: operator.pow,
+}
+_UNARY: dict[type[ast.unaryop], Callable[[Any], Any]] = {
+    ast.UAdd: operator.pos,
+    ast.USub: operator.neg,
+}
+
+
+class ExpressionError(ValueError):
+    """An expression that cannot be evaluated; the message says why."""
+
+
+def dotted_name(node: ast.expr) -> str | None:
+    """``a.b.c`` → "a.b.c" for chains of plain names; otherwise None."""
+    if isinstance(node, ast.Name):
+        return node.id
+    if isinstance(node, ast.Attribute):
+        head = dotted_name(node.value)
+        return f"{head}.{node.attr}" if head else None
+    return None
+
+
+def names_in(text: str) -> set[str]:
+    """The parameter names an expression refers to (for dependency ordering)."""
+    tree = _parse(text)
+    found: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute | ast.Name):
+            name = dotted_name(node)
+            if name and name not in CONSTANTS and name not in FUNCTIONS:
+                found.add(name)
+    # a.b also walks a: keep only maximal dotted names
+    return {n for n in found if not any(o != n and o.startswith(n + ".") for o in found)}
+
+
+def _parse(text: str) -> ast.Expression:
+    try:
+        return ast.parse(text.strip(), mode="eval")
+    except SyntaxError as exc:
+        raise ExpressionError(f"'{text}' is not a valid expression ({exc.msg})") from None
+
+
+def evaluate(text: str, names: Mapping[str, Any]) -> Value:
+    """Evaluate ``text`` with parameter values ``names`` (floats or lists of floats)."""
+    tree = _parse(text)
+
+    def walk(node: ast.expr) -> Any:
+        if isinstance(node, ast.Constant):
+            if isinstance(node.value, bool) or not isinstance(node.value, int | float):
+                raise ExpressionError(f"'{text}': only numbers are allowed, not {node.value!r}")
+            return float(node.value)
+        name = dotted_name(node) if isinstance(node, ast.Name | ast.Attribute) else None
+        if name is not None:
+            if name in names:
+                return names[name]
+            if name in CONSTANTS:
+                return CONSTANTS[name]
+            raise ExpressionError(_unknown(text, name, names))
+        if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
+            left, right = walk(node.left), walk(node.right)
+            if isinstance(left, list) or isinstance(right, list):
+                result = _BINARY[type(node.op)](np.asarray(left), np.asarray(right))
+                return result.tolist()
+            return _BINARY[type(node.op)](left, right)
+        if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
+            operand = walk(node.operand)
+            if isinstance(operand, list):
+                return _UNARY[type(node.op)](np.asarray(operand)).tolist()
+            return _UNARY[type(node.op)](operand)
+        if isinstance(node, ast.Call):
+            fname = node.func.id if isinstance(node.func, ast.Name) else None
+            if fname not in FUNCTIONS or node.keywords:
+                shown = fname or ast.unparse(node.func)
+                raise ExpressionError(
+                    f"'{text}': function '{shown}' is not allowed; allowed functions: "
+                    f"{', '.join(sorted(FUNCTIONS))}"
+                )
+            return FUNCTIONS[fname](*(walk(a) for a in node.args))
+        if isinstance(node, ast.List | ast.Tuple):
+            return [walk(e) for e in node.elts]
+        raise ExpressionError(
+            f"'{text}': {type(node).__name__} is not allowed in an expression "
+            "(use numbers, parameter names, + - * / ** and math functions)"
+        )
+
+    try:
+        result = walk(tree.body)
+    except ExpressionError:
+        raise
+    except (ArithmeticError, ValueError, TypeError) as exc:
+        raise ExpressionError(f"'{text}' cannot be evaluated: {exc}") from None
+    if isinstance(result, int | float) and not math.isfinite(result):
+        if not (text.strip() in ("inf", "-inf")):
+            raise ExpressionError(f"'{text}' evaluates to {result}")
+    return float(result) if isinstance(result, int | float) else result
+
+
+def _unknown(text: str, name: str, names: Mapping[str, Any]) -> str:
+    import difflib
+
+    close = difflib.get_close_matches(name, list(names) + list(CONSTANTS), n=3, cutoff=0.6)
+    hint = f" Did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+    return f"'{text}': unknown name '{name}'.{hint} Define it under `parameters:`."
+
+
+def resolve_parameters(
+    raw: Mapping[str, Any], base: Mapping[str, Any] | None = None
+) -> dict[str, Value]:
+    """Evaluate a ``parameters:`` mapping whose values may refer to each other.
+
+    ``base`` holds already known values (included parameter sets, overrides). Raises
+    ExpressionError naming the parameter on unknown names or circular references.
+    """
+    known: dict[str, Value] = dict(base or {})
+    pending = dict(raw)
+    while pending:
+        progressed = False
+        for key, value in list(pending.items()):
+            if isinstance(value, str):
+                deps = names_in(value) - set(known)
+                if deps & set(pending):
+                    continue
+                try:
+                    known[key] = evaluate(value, known)
+                except ExpressionError as exc:
+                    raise ExpressionError(f"parameter '{key}': {exc}") from None
+            else:
+                known[key] = evaluate_value(value, known)
+            del pending[key]
+            progressed = True
+        if not progressed:
+            cycle = ", ".join(sorted(pending))
+            raise ExpressionError(f"parameters refer to each other in a circle: {cycle}")
+    return known
+
+
+def evaluate_value(value: Any, names: Mapping[str, Any]) -> Any:
+    """A YAML value: strings are expressions, lists are evaluated element-wise."""
+    if isinstance(value, str):
+        return evaluate(value, names)
+    if isinstance(value, list):
+        return [evaluate_value(v, names) for v in value]
+    if isinstance(value, bool) or value is None:
+        return value
+    if isinstance(value, int | float):
+        return float(value) if isinstance(value, float) else value
+    return value

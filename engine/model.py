@@ -1,0 +1,373 @@
+"""Flatten a diagram (subsystems inlined, parameters evaluated) into blocks + connections.
+
+Subsystem instances disappear: their blocks get dotted names (``drive_left.motor``) and
+their inports/outports are rewired to the internal ports, so a subsystem costs nothing
+at run time. Parameters are resolved in this order: included parameter files, then the
+diagram's ``parameters:`` (which may refer to included names), with overrides from the
+parent instance (or ``--set``) taking precedence over both.
+"""
+
+from __future__ import annotations
+
+import difflib
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from . import registry
+from .block import Block
+from .errors import DiagramError, Diagnostic, Location
+from .expr import ExpressionError, evaluate, evaluate_value, resolve_parameters
+from .spec import (
+    BlockSpec,
+    DiagramSpec,
+    LogSpec,
+    ParameterFileSpec,
+    PlotSpec,
+    SolverSpec,
+    diagnostics_from,
+    load_file,
+    parse,
+    parse_connection,
+    parse_ref,
+)
+from .yamlio import line_of
+
+PortRef = tuple[str, str]  # (flat block name, port name)
+
+
+@dataclass(frozen=True)
+class Connection:
+    src: PortRef
+    dst: PortRef
+    where: Location
+
+    def __str__(self) -> str:
+        return f"{self.src[0]}.{self.src[1]} -> {self.dst[0]}.{self.dst[1]}"
+
+
+@dataclass
+class Model:
+    """A flat, parameter-evaluated diagram (not yet checked)."""
+
+    file: str | None
+    blocks: dict[str, Block]
+    connections: list[Connection]
+    solver: SolverSpec
+    log: LogSpec
+    plot: PlotSpec | None
+    parameters: dict[str, Any]
+    aliases: dict[str, PortRef] = field(default_factory=dict)  # subsystem outports
+    where: dict[str, Location] = field(default_factory=dict)  # block → definition
+    plugins: list[str] = field(default_factory=list)
+
+
+@dataclass
+class _Flat:
+    blocks: dict[str, Block] = field(default_factory=dict)
+    where: dict[str, Location] = field(default_factory=dict)
+    connections: list[Connection] = field(default_factory=list)
+    aliases: dict[str, PortRef] = field(default_factory=dict)
+    errors: list[Diagnostic] = field(default_factory=list)
+
+
+def _is_text_field(annotation: Any) -> bool:
+    """Does a Params field take text (str, Literal of str, Path) rather than numbers?"""
+    if annotation in (str, Path) or (isinstance(annotation, type) and issubclass(annotation, Path)):
+        return True
+    origin = typing.get_origin(annotation)
+    if origin is typing.Literal:
+        return any(isinstance(a, str) for a in typing.get_args(annotation))
+    return any(_is_text_field(a) for a in typing.get_args(annotation)) if origin else False
+
+
+def _is_path_field(annotation: Any) -> bool:
+    if isinstance(annotation, type) and issubclass(annotation, Path):
+        return True
+    return any(_is_path_field(a) for a in typing.get_args(annotation))
+
+
+def _lenient(value: Any, names: dict[str, Any]) -> Any:
+    """Nested values (lists of mappings): strings that are not expressions stay text."""
+    if isinstance(value, dict):
+        return {k: _lenient(v, names) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_lenient(v, names) for v in value]
+    if isinstance(value, str):
+        try:
+            return evaluate(value, names)
+        except ExpressionError:
+            return value
+    return evaluate_value(value, names)
+
+
+def evaluate_params(
+    cls: type[Block], raw: dict[str, Any], names: dict[str, Any], base_dir: Path
+) -> dict[str, Any]:
+    """Block params from YAML: expressions evaluated where the field takes numbers."""
+    fields = cls.Params.model_fields
+    out: dict[str, Any] = {}
+    for key, value in raw.items():
+        info = fields.get(key)
+        if info is None:
+            out[key] = value  # pydantic reports the unknown key
+            continue
+        if _is_path_field(info.annotation) and isinstance(value, str):
+            out[key] = (base_dir / value).resolve()
+        elif _is_text_field(info.annotation) and isinstance(value, str):
+            out[key] = value
+        elif isinstance(value, list | dict) and any(isinstance(v, dict) for v in value):
+            out[key] = _lenient(value, names)
+        elif isinstance(value, dict):
+            out[key] = _lenient(value, names)
+        else:
+            out[key] = evaluate_value(value, names)
+    return out
+
+
+def _resolve_file_parameters(spec: ParameterFileSpec, file: Path, raw: Any,
+                             stack: tuple[Path, ...], overrides: dict[str, Any]) -> dict[str, Any]:
+    base = _included(spec, file, raw, stack)
+    unknown = [k for k in overrides if k not in spec.parameters and k not in base]
+    if unknown:
+        have = sorted(set(spec.parameters) | set(base))
+        close = difflib.get_close_matches(unknown[0], have, n=2)
+        hint = f" Did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+        raise DiagramError(
+            f"'{unknown[0]}' is not a parameter of {file.name}.{hint} "
+            f"Parameters: {', '.join(have) or '(none)'}",
+            Location(str(file), line_of(raw, ("parameters",))),
+        )
+    base.update(overrides)
+    own = {k: v for k, v in spec.parameters.items() if k not in overrides}
+    try:
+        return resolve_parameters(own, base)
+    except ExpressionError as exc:
+        key = str(exc).split("'")[1] if str(exc).startswith("parameter '") else None
+        line = line_of(raw, ("parameters", key)) if key else line_of(raw, ("parameters",))
+        raise DiagramError(str(exc), Location(str(file), line)) from None
+
+
+def _included(spec: ParameterFileSpec, file: Path, raw: Any,
+              stack: tuple[Path, ...]) -> dict[str, Any]:
+    values: dict[str, Any] = {}
+    if isinstance(spec.include, dict):
+        includes = list(spec.include.items())
+    else:
+        includes = [(None, p) for p in spec.include]
+    for namespace, rel in includes:
+        path = (file.parent / rel).resolve()
+        if path in stack:
+            chain = " → ".join(p.name for p in (*stack, path))
+            raise DiagramError(f"parameter files include each other in a circle: {chain}",
+                               Location(str(file), line_of(raw, ("include",))))
+        sub_spec, sub_raw = load_file(path, ParameterFileSpec)
+        sub = _resolve_file_parameters(sub_spec, path, sub_raw, (*stack, path), {})  # type: ignore[arg-type]
+        for key, value in sub.items():
+            values[f"{namespace}.{key}" if namespace else key] = value
+    return values
+
+
+def _split_overrides(overrides: dict[str, Any], blocks: dict[str, BlockSpec]
+                     ) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+    """``name=v`` → diagram parameter; ``block.param=v`` → that block's params."""
+    params: dict[str, Any] = {}
+    per_block: dict[str, dict[str, Any]] = {}
+    for key, value in overrides.items():
+        head, _, rest = key.partition(".")
+        if rest and head in blocks:
+            per_block.setdefault(head, {})[rest] = value
+        else:
+            params[key] = value
+    return params, per_block
+
+
+def _flatten(spec: DiagramSpec, file: Path, raw: Any, prefix: str, overrides: dict[str, Any],
+             stack: tuple[Path, ...], out: _Flat
+             ) -> tuple[dict[str, list[PortRef]], dict[str, PortRef], dict[str, Any]]:
+    """Inline ``spec`` into ``out``; returns inports → internal dsts, outports → src, names."""
+    fname = str(file)
+    param_overrides, block_overrides = _split_overrides(overrides, spec.blocks)
+    names = _resolve_file_parameters(spec, file, raw, stack, param_overrides)
+    inner_in: dict[str, dict[str, list[PortRef]]] = {}
+    inner_out: dict[str, dict[str, PortRef]] = {}
+
+    for bname, bspec in spec.blocks.items():
+        flat = prefix + bname
+        where = Location(fname, line_of(raw, ("blocks", bname)))
+        raw_params = dict(bspec.params)
+        extra = block_overrides.get(bname, {})
+        if bspec.subsystem is not None:
+            sub_path = (file.parent / bspec.subsystem).resolve()
+            if sub_path in stack:
+                chain = " → ".join(p.name for p in (*stack, sub_path))
+                out.errors.append(Diagnostic(f"subsystem includes itself: {chain}", where))
+                continue
+            try:
+                sub_spec, sub_raw = load_file(sub_path)
+                values = {k: evaluate_value(v, names) for k, v in raw_params.items()}
+                values.update(extra)
+                ins, outs, _ = _flatten(sub_spec, sub_path, sub_raw, flat + ".", values,  # type: ignore[arg-type]
+                                     (*stack, sub_path), out)
+            except ExpressionError as exc:
+                out.errors.append(Diagnostic(str(exc), where))
+                continue
+            except DiagramError as exc:
+                out.errors.extend(exc.diagnostics)
+                continue
+            inner_in[bname], inner_out[bname] = ins, outs
+            for port, ref in outs.items():
+                out.aliases[f"{flat}.{port}"] = ref
+            continue
+        try:
+            cls = registry.get(bspec.type or "")
+        except registry.RegistryError as exc:
+            out.errors.append(Diagnostic(str(exc), Location(fname, line_of(raw, ("blocks", bname, "type")))))
+            continue
+        try:
+            raw_params.update(extra)
+            values = evaluate_params(cls, raw_params, names, file.parent)
+            params = cls.Params.model_validate(values)
+        except ExpressionError as exc:
+            out.errors.append(Diagnostic(f"block '{flat}': {exc}", where))
+            continue
+        except ValidationError as exc:
+            for d in diagnostics_from(exc, raw, fname, cls.Params, ("blocks", bname, "params")):
+                msg = d.message.replace(f"blocks.{bname}.params.", "")
+                out.errors.append(Diagnostic(f"block '{flat}' ({cls.type_name}): {msg}", d.where))
+            continue
+        try:
+            out.blocks[flat] = cls(name=flat, params=params)
+        except (ValueError, TypeError) as exc:
+            out.errors.append(Diagnostic(f"block '{flat}' ({cls.type_name}): {exc}", where))
+            continue
+        out.where[flat] = where
+
+    def src_of(text: str, where: Location) -> PortRef | None:
+        ref = parse_ref(text)
+        if ref is None:
+            out.errors.append(Diagnostic(f"'{text}' is not of the form block.port", where))
+            return None
+        blk, port = ref
+        if blk in inner_out:
+            if port not in inner_out[blk]:
+                have = ", ".join(inner_out[blk]) or "(none)"
+                out.errors.append(Diagnostic(
+                    f"subsystem '{prefix}{blk}' has no outport '{port}' (outports: {have})", where))
+                return None
+            return inner_out[blk][port]
+        if blk in inner_in:
+            out.errors.append(Diagnostic(f"'{text}' is an inport of subsystem '{prefix}{blk}', "
+                                         "not an output", where))
+            return None
+        if not _known_block(blk, where):
+            return None
+        return (prefix + blk, port)
+
+    def dsts_of(text: str, where: Location) -> list[PortRef]:
+        ref = parse_ref(text)
+        if ref is None:
+            out.errors.append(Diagnostic(f"'{text}' is not of the form block.port", where))
+            return []
+        blk, port = ref
+        if blk in inner_in:
+            if port not in inner_in[blk]:
+                have = ", ".join(inner_in[blk]) or "(none)"
+                out.errors.append(Diagnostic(
+                    f"subsystem '{prefix}{blk}' has no inport '{port}' (inports: {have})", where))
+                return []
+            return inner_in[blk][port]
+        if not _known_block(blk, where):
+            return []
+        return [(prefix + blk, port)]
+
+    def _known_block(blk: str, where: Location) -> bool:
+        if blk in spec.blocks:
+            return (prefix + blk) in out.blocks  # failed blocks already reported
+        close = difflib.get_close_matches(blk, list(spec.blocks), n=2)
+        hint = f" Did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+        out.errors.append(Diagnostic(f"unknown block '{blk}'.{hint}", where))
+        return False
+
+    for i, text in enumerate(spec.connections):
+        where = Location(fname, line_of(raw, ("connections", i)))
+        parsed = parse_connection(text)
+        if parsed is None:
+            out.errors.append(Diagnostic(
+                f"connection '{text}' must read `block.port -> block.port` "
+                "(several targets separated by commas)", where))
+            continue
+        src = src_of(parsed[0], where)
+        for dst_text in parsed[1]:
+            for dst in dsts_of(dst_text, where):
+                if src is not None:
+                    out.connections.append(Connection(src, dst, where))
+
+    inports: dict[str, list[PortRef]] = {}
+    for port, targets in spec.inports.items():
+        where = Location(fname, line_of(raw, ("inports", port)))
+        refs: list[PortRef] = []
+        for text in [targets] if isinstance(targets, str) else targets:
+            refs.extend(dsts_of(text, where))
+        inports[port] = refs
+    outports: dict[str, PortRef] = {}
+    for port, text in spec.outports.items():
+        where = Location(fname, line_of(raw, ("outports", port)))
+        ref = src_of(text, where)
+        if ref is not None:
+            outports[port] = ref
+    return inports, outports, names
+
+
+def build(source: str | Path | dict[str, Any], overrides: dict[str, Any] | None = None,
+          base_dir: Path | None = None) -> Model:
+    """Load a diagram (file path or dict), inline subsystems and evaluate parameters."""
+    registry.discover()
+    if isinstance(source, dict):
+        file = (base_dir or Path.cwd()) / "<dict>"
+        raw: Any = source
+        spec = parse(source, None)
+    else:
+        file = Path(source).resolve()
+        spec, raw = load_file(file)
+    assert isinstance(spec, DiagramSpec)
+    if spec.plugins:
+        if not _PLUGINS_ALLOWED:
+            raise DiagramError(
+                f"this diagram names plugin modules ({', '.join(spec.plugins)}); importing them "
+                "runs their code. Rerun with --allow-plugins to import them.",
+                Location(str(file), line_of(raw, ("plugins",))))
+        registry.import_plugin_modules(spec.plugins)
+    flat = _Flat()
+    ins, _, names = _flatten(spec, file, raw, "", dict(overrides or {}), (file,), flat)
+    if ins:
+        flat.errors.append(Diagnostic(
+            f"a top-level diagram cannot have inports ({', '.join(ins)}): connect those inputs "
+            "to sources, or use this file as a subsystem", Location(str(file), line_of(raw, ("inports",)))))
+    if flat.errors:
+        raise DiagramError(flat.errors)
+    return Model(
+        file=None if isinstance(source, dict) else str(file),
+        blocks=flat.blocks,
+        connections=flat.connections,
+        solver=spec.solver,
+        log=spec.log,
+        plot=spec.plot,
+        parameters=names,
+        aliases=flat.aliases,
+        where=flat.where,
+        plugins=list(spec.plugins),
+    )
+
+
+_PLUGINS_ALLOWED = False
+
+
+def allow_plugins(flag: bool) -> None:
+    """Consent (from ``--allow-plugins``) to import modules a diagram names."""
+    global _PLUGINS_ALLOWED
+    _PLUGINS_ALLOWED = flag
+

@@ -1,0 +1,32 @@
+"""Preallocated log buffer: the logged signals at the log ticks of a run."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .plan import Plan
+
+
+class Recorder:
+    """Rows are written in place; ``count`` rows are valid (also after a failure)."""
+
+    def __init__(self, plan: Plan, n_rows: int | None = None):
+        self.idx = plan.log_idx
+        rows = n_rows if n_rows is not None else plan.n_steps // plan.log_every + 1
+        self.time = np.zeros(rows)
+        self.data = np.zeros((rows, len(self.idx)))
+        self.count = 0
+
+    def record(self, t: float, sig: np.ndarray) -> None:
+        if self.count == len(self.time):
+            self._grow()
+        self.time[self.count] = t
+        np.take(sig, self.idx, out=self.data[self.count])
+        self.count += 1
+
+    def _grow(self) -> None:
+        self.time = np.concatenate([self.time, np.zeros_like(self.time)])
+        self.data = np.concatenate([self.data, np.zeros_like(self.data)])
+
+    def rows(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.time[: self.count].copy(), self.data[: self.count].copy()

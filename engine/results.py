@@ -1,0 +1,187 @@
+"""Results of a run: time + logged signals + metadata, and writers for the usual files.
+
+Columns are named ``block.port`` for width-1 signals and ``block.port[i]`` for the
+elements of vector signals. Files are written atomically (temporary file in the same
+folder, then rename). Metadata travels inside NPZ/Parquet/MAT files and beside CSV files
+(``<name>.meta.json``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import BlocksimError
+
+FORMATS = (".csv", ".npz", ".parquet", ".mat")
+
+
+@dataclass
+class Results:
+    """Logged signals of one run. ``res["motor.T_e"]`` → array; ``res.time`` → times."""
+
+    time: np.ndarray
+    data: np.ndarray  # (n_samples, n_columns)
+    columns: list[str]
+    metadata: dict[str, Any] = field(default_factory=dict)
+    status: str = "ok"  # ok | failed | interrupted
+    message: str = ""
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name in self.columns:
+            return self.data[:, self.columns.index(name)]
+        cols = [i for i, c in enumerate(self.columns) if c.startswith(name + "[")]
+        if cols:
+            return self.data[:, cols]
+        import difflib
+
+        close = difflib.get_close_matches(name, self.signals, n=3)
+        hint = f" Did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+        raise KeyError(f"no logged signal '{name}'.{hint}")
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.columns or name in self.signals
+
+    @property
+    def signals(self) -> list[str]:
+        """Signal names (vector signals once, without the element index)."""
+        return list(dict.fromkeys(re.sub(r"\[\d+\]$", "", c) for c in self.columns))
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def to_pandas(self):
+        """A DataFrame indexed by time (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise BlocksimError("to_pandas() needs pandas: pip install pandas") from None
+        df = pd.DataFrame(self.data, columns=self.columns, index=pd.Index(self.time, name="time"))
+        df.attrs.update(self.metadata)
+        return df
+
+    def write(self, path: str | Path) -> Path:
+        """Write to ``path``; the format follows the suffix (.csv .npz .parquet .mat)."""
+        path = Path(path)
+        writer = _WRITERS.get(path.suffix.lower())
+        if writer is None:
+            raise BlocksimError(
+                f"unknown results format '{path.suffix}' for {path}; use one of {', '.join(FORMATS)}"
+            )
+        path.parent.mkdir(parents=True, exist_ok=True)
+        meta = {**self.metadata, "status": self.status, "message": self.message}
+        _atomic(path, lambda tmp: writer(self, tmp, meta))
+        if path.suffix.lower() == ".csv":
+            meta_path = path.with_suffix(".meta.json")
+            _atomic(meta_path, lambda tmp: tmp.write_text(json.dumps(meta, indent=2, default=str)))
+        return path
+
+
+def _atomic(path: Path, write: Callable[[Path], Any]) -> None:
+    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _write_csv(res: Results, tmp: Path, meta: dict) -> None:
+    header = ",".join(["time", *res.columns])
+    table = np.column_stack([res.time, res.data]) if res.columns else res.time[:, None]
+    np.savetxt(tmp, table, delimiter=",", header=header, comments="", fmt="%.17g")
+
+
+def _write_npz(res: Results, tmp: Path, meta: dict) -> None:
+    with open(tmp, "wb") as fh:
+        np.savez_compressed(fh, time=res.time, data=res.data, columns=np.array(res.columns),
+                            metadata=np.array(json.dumps(meta, default=str)))
+
+
+def _write_parquet(res: Results, tmp: Path, meta: dict) -> None:
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise BlocksimError("Parquet output needs pyarrow: pip install 'blocksim[parquet]'") from None
+    arrays = {"time": res.time, **{c: res.data[:, i] for i, c in enumerate(res.columns)}}
+    table = pa.table(arrays).replace_schema_metadata({"blocksim": json.dumps(meta, default=str)})
+    pq.write_table(table, tmp)
+
+
+def mat_name(column: str) -> str:
+    """A MATLAB-valid variable name for a column (``motor.i_dq[0]`` → ``motor_i_dq_0``)."""
+    name = re.sub(r"\W+", "_", column).strip("_")
+    return name if re.match(r"^[A-Za-z]", name) else f"s_{name}"
+
+
+def _write_mat(res: Results, tmp: Path, meta: dict) -> None:
+    from scipy.io import savemat
+
+    signals = {mat_name(c)[:63]: res.data[:, i] for i, c in enumerate(res.columns)}
+    payload = {
+        "time": res.time,
+        "data": res.data,
+        "columns": np.array(res.columns, dtype=object),
+        "signals": signals,
+        "metadata": json.dumps(meta, default=str),
+    }
+    with open(tmp, "wb") as fh:
+        savemat(fh, payload, long_field_names=True, do_compression=True)
+
+
+_WRITERS: dict[str, Callable[[Results, Path, dict], None]] = {
+    ".csv": _write_csv,
+    ".npz": _write_npz,
+    ".parquet": _write_parquet,
+    ".mat": _write_mat,
+}
+
+
+def read(path: str | Path) -> Results:
+    """Read a results file written by :meth:`Results.write` (CSV, NPZ, Parquet, MAT)."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if not path.exists():
+        raise BlocksimError(f"results file not found: {path}")
+    if suffix == ".csv":
+        with open(path) as fh:
+            columns = fh.readline().strip().split(",")
+        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        meta_path = path.with_suffix(".meta.json")
+        meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
+        return Results(table[:, 0], table[:, 1:], columns[1:], meta, meta.get("status", "ok"))
+    if suffix == ".npz":
+        with np.load(path) as f:
+            meta = json.loads(str(f["metadata"]))
+            return Results(f["time"], f["data"], [str(c) for c in f["columns"]], meta,
+                           meta.get("status", "ok"))
+    if suffix == ".parquet":
+        import pyarrow.parquet as pq
+
+        table = pq.read_table(path)
+        meta = json.loads(table.schema.metadata[b"blocksim"])
+        cols = [c for c in table.column_names if c != "time"]
+        data = np.column_stack([table[c].to_numpy() for c in cols]) if cols else np.zeros((len(table), 0))
+        return Results(table["time"].to_numpy(), data, cols, meta, meta.get("status", "ok"))
+    if suffix == ".mat":
+        from scipy.io import loadmat
+
+        m = loadmat(path, squeeze_me=True)
+        cols = [str(c).strip() for c in np.atleast_1d(m["columns"])]
+        meta = json.loads(str(m["metadata"]))
+        data = np.asarray(m["data"], dtype=float).reshape(len(np.atleast_1d(m["time"])), len(cols))
+        return Results(np.atleast_1d(m["time"]), data, cols, meta, meta.get("status", "ok"))
+    raise BlocksimError(f"unknown results format '{path.suffix}'; use one of {', '.join(FORMATS)}")

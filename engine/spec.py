@@ -1,0 +1,236 @@
+"""Pydantic models of a diagram file, and loading with file:line error messages.
+
+Schema version 1 (the ``blocksim:`` key). Top-level keys of a diagram:
+``blocksim, description, include, parameters, plugins, blocks, connections, inports,
+outports, solver, log, plot``. A parameter file has ``blocksim, description, include,
+parameters`` only.
+"""
+
+from __future__ import annotations
+
+import difflib
+import re
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from .errors import DiagramError, Diagnostic, Location
+from .yamlio import LineDict, line_of, load_yaml
+
+SCHEMA_VERSION = 1
+NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+FIXED_STEP = ("euler", "heun", "rk4")
+VARIABLE_STEP = ("RK45", "RK23", "DOP853", "LSODA", "BDF", "Radau")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class BlockSpec(_Strict):
+    """One entry of ``blocks:``: a registered ``type`` or a ``subsystem`` file."""
+
+    type: str | None = None
+    subsystem: str | None = None
+    params: dict[str, Any] = Field(default_factory=dict)
+    description: str = ""
+
+    @model_validator(mode="after")
+    def _one_kind(self) -> BlockSpec:
+        if (self.type is None) == (self.subsystem is None):
+            raise ValueError("give exactly one of `type:` (a block type) or `subsystem:` (a file)")
+        return self
+
+
+class SolverSpec(_Strict):
+    """``solver:`` — method, base step, end time and tolerances."""
+
+    method: str = "rk4"
+    step: float | None = Field(None, gt=0, allow_inf_nan=False)
+    t_end: float = Field(10.0, allow_inf_nan=False)
+    rtol: float = Field(1e-6, gt=0)
+    atol: float = Field(1e-9, gt=0)
+    max_step: float | None = Field(None, gt=0)
+
+    @field_validator("method")
+    @classmethod
+    def _known_method(cls, v: str) -> str:
+        if v not in FIXED_STEP + VARIABLE_STEP:
+            close = difflib.get_close_matches(v, FIXED_STEP + VARIABLE_STEP, n=2, cutoff=0.4)
+            hint = f" Did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+            raise ValueError(
+                f"unknown solver '{v}'.{hint} Fixed-step: {', '.join(FIXED_STEP)}; "
+                f"variable-step: {', '.join(VARIABLE_STEP)}"
+            )
+        return v
+
+    @field_validator("t_end")
+    @classmethod
+    def _positive_end(cls, v: float) -> float:
+        if v <= 0:
+            raise ValueError(f"t_end must be positive, got {v}")
+        return v
+
+    @property
+    def fixed_step(self) -> bool:
+        return self.method in FIXED_STEP
+
+
+class LogSpec(_Strict):
+    """``log:`` — which signals (``block.port``), at what interval (s)."""
+
+    interval: float | None = Field(None, gt=0, allow_inf_nan=False)
+    signals: list[str] | None = None
+
+
+class PlotPanel(_Strict):
+    signals: list[str]
+    ylabel: str = ""
+    title: str = ""
+
+
+class PlotSpec(_Strict):
+    """``plot:`` — the figure ``--plot`` draws: panels of signals sharing an axis."""
+
+    title: str = ""
+    panels: list[PlotPanel]
+    file: str | None = None
+
+
+class ParameterFileSpec(_Strict):
+    """A parameter set in its own file, referenced by ``include:``."""
+
+    blocksim: int
+    description: str = ""
+    include: list[str] | dict[str, str] = Field(default_factory=list)
+    parameters: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("blocksim")
+    @classmethod
+    def _version(cls, v: int) -> int:
+        if v != SCHEMA_VERSION:
+            raise ValueError(f"schema version {v} is not supported (this blocksim reads 1)")
+        return v
+
+
+class DiagramSpec(ParameterFileSpec):
+    """A diagram (top level or subsystem)."""
+
+    plugins: list[str] = Field(default_factory=list)
+    blocks: dict[str, BlockSpec]
+    connections: list[str] = Field(default_factory=list)
+    inports: dict[str, list[str] | str] = Field(default_factory=dict)
+    outports: dict[str, str] = Field(default_factory=dict)
+    solver: SolverSpec = Field(default_factory=SolverSpec)
+    log: LogSpec = Field(default_factory=LogSpec)
+    plot: PlotSpec | None = None
+
+    @field_validator("blocks")
+    @classmethod
+    def _names(cls, v: dict[str, BlockSpec]) -> dict[str, BlockSpec]:
+        for name in v:
+            if not NAME.match(str(name)):
+                raise ValueError(
+                    f"block name '{name}' must be an identifier (letters, digits, _; no dots)"
+                )
+        return v
+
+
+def _model_for(loc: tuple[Any, ...], root: type[BaseModel]) -> type[BaseModel] | None:
+    """The pydantic model that owns the last key of ``loc`` (for 'did you mean')."""
+    model: Any = root
+    for key in loc[:-1]:
+        if isinstance(model, type) and issubclass(model, BaseModel):
+            field = model.model_fields.get(str(key))
+            if field is None:
+                return None
+            model = field.annotation
+        if model in (dict[str, BlockSpec],):
+            model = BlockSpec
+            continue
+        args = getattr(model, "__args__", ())
+        for a in args:
+            if isinstance(a, type) and issubclass(a, BaseModel):
+                model = a
+    return model if isinstance(model, type) and issubclass(model, BaseModel) else None
+
+
+def diagnostics_from(
+    exc: ValidationError, raw: Any, file: str | None, root: type[BaseModel], prefix: tuple = ()
+) -> list[Diagnostic]:
+    """Rewrite pydantic errors as ``file:line: key.path: message`` diagnostics."""
+    out = []
+    for err in exc.errors():
+        loc = tuple(err["loc"])
+        # pydantic puts union member names in loc; drop those that are not keys
+        keys = tuple(k for k in loc if not (isinstance(k, str) and "[" in k))
+        where = Location(file, line_of(raw, prefix + keys))
+        path = ".".join(str(k) for k in prefix + keys)
+        if err["type"] == "extra_forbidden":
+            owner = _model_for(keys, root)
+            allowed = sorted(owner.model_fields) if owner else []
+            close = difflib.get_close_matches(str(keys[-1]), allowed, n=1, cutoff=0.5)
+            hint = f" Did you mean '{close[0]}'?" if close else ""
+            msg = f"unknown key '{path}'.{hint} Allowed here: {', '.join(allowed)}"
+        elif err["type"] == "missing":
+            msg = f"missing key '{path}'"
+        else:
+            text = err["msg"].removeprefix("Value error, ")
+            msg = f"{path}: {text}" if path else text
+        out.append(Diagnostic(msg, where))
+    return out
+
+
+def parse(raw: Any, file: str | None, model: type[BaseModel] = DiagramSpec) -> BaseModel:
+    """Validate a loaded tree against ``model``; all problems reported at once."""
+    if not isinstance(raw, dict):
+        kind = "empty" if raw is None else type(raw).__name__
+        raise DiagramError(
+            f"a blocksim file must be a mapping with keys like `blocksim: 1`, `blocks:`; "
+            f"this one is {kind}",
+            Location(file, getattr(raw, "line", None)),
+        )
+    if "blocksim" not in raw:
+        raise DiagramError(
+            "missing the schema version key: add `blocksim: 1` as the first line",
+            Location(file, 1),
+        )
+    try:
+        return model.model_validate(dict(raw))
+    except ValidationError as exc:
+        raise DiagramError(diagnostics_from(exc, raw, file, model)) from None
+
+
+def load_file(path: Path, model: type[BaseModel] = DiagramSpec) -> tuple[BaseModel, Any]:
+    """Load and validate a YAML file; returns the spec and the raw tree (with lines)."""
+    raw = load_yaml(path)
+    return parse(raw, str(path), model), raw
+
+
+def parse_ref(text: str) -> tuple[str, str] | None:
+    """``block.port`` → (block, port); None if malformed."""
+    parts = text.strip().split(".")
+    if len(parts) != 2 or not all(NAME.match(p) for p in parts):
+        return None
+    return parts[0], parts[1]
+
+
+ARROW = re.compile(r"\s*->\s*")
+
+
+def parse_connection(text: str) -> tuple[str, list[str]] | None:
+    """``a.y -> b.u, c.u`` → ("a.y", ["b.u", "c.u"]); None if malformed."""
+    pieces = ARROW.split(text.strip())
+    if len(pieces) != 2:
+        return None
+    dsts = [d.strip() for d in pieces[1].split(",") if d.strip()]
+    return (pieces[0].strip(), dsts) if dsts else None
+
+
+Kind = Literal["diagram", "parameters"]
+
+
+def raw_lines(raw: Any, key: str) -> LineDict | None:
+    value = raw.get(key) if isinstance(raw, dict) else None
+    return value if isinstance(value, LineDict) else None
