@@ -83,8 +83,10 @@ class Integrator(Block):
     """Integrator: dx/dt = u, y = x, x(0) = x0  [y in u's unit · s].
 
     With limits, integration stops while the state sits on a limit and ``u`` pushes
-    outward (anti-windup), and ``y`` is clamped to [lower, upper]. ``x0`` is a scalar
-    (all elements) or one value per element of ``u``.
+    outward (anti-windup), and ``y`` is clamped to [lower, upper]. Within the step in
+    which the state reaches a limit, a solver's stages may carry it past the limit by
+    less than one step's worth of ``u`` (y stays clamped; leaving the limit is delayed by
+    less than one step). ``x0`` is a scalar (all elements) or one value per element.
     """
 
     class Params(BlockParams):
