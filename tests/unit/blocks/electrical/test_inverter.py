@@ -1,0 +1,255 @@
+"""Inverter blocks: power balance, voltage limit, switching vs average model, losses."""
+
+from __future__ import annotations
+
+import math
+import types
+from pathlib import Path
+
+import numba
+import numpy as np
+import pytest
+from blocksim.blocks.electrical import device_losses as dl
+from blocksim.blocks.electrical import inverter as inv
+
+ROOT = Path(__file__).resolve().parents[4]
+DEVICE_FILE = ROOT / "diagrams" / "params" / "sic_mosfet_cab450m12xm3.yaml"
+F_SW = 16e3
+V_DC = 360.0
+
+
+def make(cls, **kw):
+    params = cls.Params(**({"device": DEVICE_FILE, "f_sw": F_SW, "t_dead": 200e-9} | kw))
+    return cls("inv", params)
+
+
+@pytest.fixture(scope="module")
+def avg():
+    return make(inv.InverterAverage).record()
+
+
+@pytest.fixture(scope="module")
+def sw():
+    return make(inv.InverterSVPWM).record()
+
+
+def call(kernel, p, t, v_ref, v_dc, i_ab, T_j=None):
+    u = np.array([v_ref[0], v_ref[1], v_dc, i_ab[0], i_ab[1]] + ([] if T_j is None else [T_j]))
+    y = np.zeros(7)
+    kernel(t, np.zeros(0), np.zeros(0), u, p, y)
+    return y
+
+
+def test_ports_and_feedthrough():
+    b = make(inv.InverterAverage)
+    assert [q.name for q in b.input_ports()] == ["v_ab_ref", "v_dc", "i_ab"]
+    assert b.direct_feedthrough()["v_ab"] == ("v_ab_ref", "v_dc")
+    assert "i_ab" in b.direct_feedthrough()["i_dc"]
+    bt = make(inv.InverterSVPWM, T_j_input=True)
+    assert [q.name for q in bt.input_ports()][-1] == "T_j"
+
+
+def test_average_power_balance_is_exact(avg):
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        v_ref = rng.uniform(-300, 300, 2)
+        i_ab = rng.uniform(-400, 400, 2)
+        v_dc = rng.uniform(200, 450)
+        y = call(inv.average_output, avg, 0.0, v_ref, v_dc, i_ab)
+        p_ac = 1.5 * (y[0] * i_ab[0] + y[1] * i_ab[1])
+        assert y[6] == pytest.approx(p_ac, rel=1e-12, abs=1e-9)
+        assert y[3] == pytest.approx(y[4] + y[5], rel=1e-12)
+        assert v_dc * y[2] == pytest.approx(y[6] + y[3], rel=1e-12, abs=1e-9)
+        assert y[3] > 0
+
+
+def test_circle_limit(avg):
+    # inside the circle the reference passes unchanged
+    y = call(inv.average_output, avg, 0.0, (120.0, -80.0), V_DC, (0.0, 0.0))
+    assert y[:2] == pytest.approx([120.0, -80.0], rel=1e-14)
+    # outside: radius v_dc/sqrt(3), same angle
+    for ang in np.linspace(0, 2 * np.pi, 13):
+        ref = 300.0 * np.array([np.cos(ang), np.sin(ang)])
+        y = call(inv.average_output, avg, 0.0, ref, V_DC, (0.0, 0.0))
+        assert np.hypot(y[0], y[1]) == pytest.approx(V_DC / math.sqrt(3), rel=1e-12)
+        assert math.atan2(y[1], y[0]) == pytest.approx(math.atan2(ref[1], ref[0]), abs=1e-12)
+
+
+def test_hexagon_limit():
+    p = make(inv.InverterAverage, limit="hexagon").record()
+    # vertex direction (phase a axis): 2/3 v_dc; edge middle (30 deg): v_dc/sqrt(3)
+    y = call(inv.average_output, p, 0.0, (400.0, 0.0), V_DC, (0.0, 0.0))
+    assert y[:2] == pytest.approx([2 * V_DC / 3, 0.0], abs=1e-12)
+    ref = 400.0 * np.array([np.cos(np.pi / 6), np.sin(np.pi / 6)])
+    y = call(inv.average_output, p, 0.0, ref, V_DC, (0.0, 0.0))
+    assert np.hypot(y[0], y[1]) == pytest.approx(V_DC / math.sqrt(3), rel=1e-12)
+    # between circle and hexagon the reference passes (overmodulation region)
+    ref = 220.0 * np.array([np.cos(0.1), np.sin(0.1)])
+    y = call(inv.average_output, p, 0.0, ref, V_DC, (0.0, 0.0))
+    assert y[:2] == pytest.approx(ref, rel=1e-14)
+    # on the hexagon boundary the duties span exactly [0, 1]
+    d = inv.duties(2 * V_DC / 3, 0.0, V_DC)
+    assert max(d) == pytest.approx(1.0) and min(d) == pytest.approx(0.0)
+
+
+def test_discharged_link(avg, sw):
+    for k, p in ((inv.average_output, avg), (inv.svpwm_output, sw)):
+        y = call(k, p, 1e-5, (100.0, 50.0), 0.0, (10.0, 5.0))
+        assert y[0] == 0.0 and y[1] == 0.0 and y[2] == 0.0
+
+
+def test_average_losses_match_analytical_formula(avg):
+    """Fundamental-period mean of P_loss of the SVPWM average model = 6·(2.14 terms)."""
+    m, phi, I_pk, n = 1.05, 0.6, 300.0, 4000
+    V = m * V_DC / 2
+    acc = np.zeros(3)
+    for th in (np.arange(n) + 0.5) * 2 * np.pi / n:
+        y = call(inv.average_output, avg, 0.0, (V * np.cos(th), V * np.sin(th)), V_DC,
+                 (I_pk * np.cos(th - phi), I_pk * np.sin(th - phi)))
+        acc += y[3:6]
+    acc /= n
+    pt, pd, psw = dl.sinusoidal_losses(I_pk, m, math.cos(phi), V_DC, 25.0, avg.dev)
+    assert acc[1] == pytest.approx(6 * (pt + pd), rel=1e-6)
+    assert acc[2] == pytest.approx(6 * psw, rel=1e-6)
+    assert acc[0] == pytest.approx(6 * (pt + pd + psw), rel=1e-6)
+
+
+def test_junction_temperature_input():
+    p = make(inv.InverterAverage, T_j_input=True, t_dead=0.0).record()
+    cold = call(inv.average_output, p, 0.0, (100.0, 0.0), V_DC, (200.0, 50.0), T_j=25.0)
+    hot = call(inv.average_output, p, 0.0, (100.0, 0.0), V_DC, (200.0, 50.0), T_j=175.0)
+    # without dead time only the channel conducts: P_cond scales with R_ds,on(T_j)
+    assert hot[4] / cold[4] == pytest.approx(4.6 / 2.6, rel=1e-12)
+    assert hot[5] == cold[5]
+
+
+# --- switching model ----------------------------------------------------------------------
+def test_mean_voltage_over_carrier_period_equals_reference(sw):
+    n = 4000
+    tol = 6 * (2 / 3) * V_DC / n  # each of the 6 edges located to within 1/n period
+    rng = np.random.default_rng(3)
+    refs = [(150.0, 40.0), (-100.0, 170.0), (0.0, -207.0)] + [
+        tuple(r * np.array([np.cos(a), np.sin(a)]))
+        for r, a in zip(rng.uniform(0, 207, 5), rng.uniform(0, 2 * np.pi, 5), strict=True)
+    ]
+    T = 1 / F_SW
+    t0 = 7 * T
+    for ref in refs:
+        ys = np.array([call(inv.svpwm_output, sw, t0 + (k + 0.5) * T / n, ref, V_DC, (0, 0))
+                       for k in range(n)])
+        assert np.abs(ys[:, :2].mean(axis=0) - ref).max() < tol
+        # every instant is one of the 8 switch states: 6 vectors of length 2/3 v_dc, or zero
+        mag = np.hypot(ys[:, 0], ys[:, 1])
+        assert np.all(np.isclose(mag, 0, atol=1e-9) | np.isclose(mag, 2 * V_DC / 3))
+        ang = np.degrees(np.arctan2(ys[mag > 1, 1], ys[mag > 1, 0])) % 60
+        assert np.all(np.isclose(ang, 0, atol=1e-6) | np.isclose(ang, 60, atol=1e-6))
+
+
+def _rl_run(kernel, p, f_e, V, R, L, steps_per_carrier, n_periods=1):
+    """RK4 of L di/dt = v_ab - R i (star RL load, no back-EMF), steady-state start."""
+    h = 1 / (F_SW * steps_per_carrier)
+    n = int(round(n_periods / f_e / h))
+    w = 2 * np.pi * f_e
+    i0 = V / complex(R, w * L)  # steady-state phasor of the fundamental
+    i = np.array([i0.real, i0.imag])
+
+    def ref(t):
+        return (V * np.cos(w * t), V * np.sin(w * t))
+
+    def f(t, i):
+        y = call(kernel, p, t, ref(t), V_DC, i)
+        return (y[:2] - R * i) / L, y
+
+    log_i = np.zeros((n, 2))
+    log_y = np.zeros((n, 7))
+    for k in range(n):
+        t = k * h
+        k1, y = f(t, i)
+        log_i[k], log_y[k] = i, y
+        k2, _ = f(t + h / 2, i + h / 2 * k1)
+        k3, _ = f(t + h / 2, i + h / 2 * k2)
+        k4, _ = f(t + h, i + h * k3)
+        i = i + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return np.arange(n) * h, log_i, log_y
+
+
+@pytest.fixture(scope="module")
+def rl_runs(avg, sw):
+    # tau = L/R = 1 ms: the start-up offset of the ripple decays within the first two
+    # fundamental periods (e^-6 after 6.25 ms); the last period is analysed
+    args = {"f_e": 320.0, "V": 180.0, "R": 0.3, "L": 0.3e-3, "steps_per_carrier": 100,
+            "n_periods": 3}
+    out = []
+    for kernel, p in ((inv.average_output, avg), (inv.svpwm_output, sw)):
+        t, i, y = _rl_run(kernel, p, **args)
+        last = slice(2 * len(t) // 3, None)
+        out.append((t[last], i[last], y[last]))
+    return out
+
+
+def test_switching_and_average_agree_over_a_fundamental(rl_runs):
+    (t, ia, ya), (_, isw, ysw) = rl_runs
+    w = 2 * np.pi * 320.0
+    # fundamental current phasor
+    fa = 2 * np.mean(ia[:, 0] * np.exp(-1j * w * t))
+    fs = 2 * np.mean(isw[:, 0] * np.exp(-1j * w * t))
+    assert abs(fs - fa) / abs(fa) < 2e-3
+    # mean DC power and DC current over a fundamental period
+    p_a, p_s = np.mean(V_DC * ya[:, 2]), np.mean(V_DC * ysw[:, 2])
+    assert abs(p_s - p_a) / p_a < 5e-3
+    assert abs(ysw[:, 2].mean() - ya[:, 2].mean()) / ya[:, 2].mean() < 5e-3
+    # mean losses agree (the switching model sees the ripple in i^2)
+    assert abs(ysw[:, 3].mean() - ya[:, 3].mean()) / ya[:, 3].mean() < 5e-3
+    # power balance holds at every instant of the switching model too
+    np.testing.assert_allclose(V_DC * ysw[:, 2], ysw[:, 6] + ysw[:, 3], rtol=1e-10, atol=1e-6)
+
+
+def test_switching_model_shows_ripple_at_f_sw(rl_runs):
+    (t, ia, ya), (_, isw, ysw) = rl_runs
+    ripple = isw[:, 0] - ia[:, 0]
+    ripple = ripple - ripple.mean()
+    amp = np.max(np.abs(ia[:, 0]))
+    rms = np.sqrt(np.mean(ripple**2))
+    # 0.74 % of the peak for L = 0.3 mH at 16 kHz; integration error is < 1e-6 of it
+    assert rms > 0.005 * amp
+    spec = np.abs(np.fft.rfft(ripple)) ** 2
+    freq = np.fft.rfftfreq(len(ripple), t[1] - t[0])
+    assert spec[freq > F_SW / 2].sum() > 0.95 * spec.sum()
+    # the ripple is the integral of the switched-minus-average voltage over L
+    # (volt-seconds; R·i_ripple is negligible at f_sw): RMS within 5 %
+    vs = np.cumsum(ysw[:, 0] - ya[:, 0]) * (t[1] - t[0]) / 0.3e-3
+    vs = vs - vs.mean()
+    assert rms == pytest.approx(np.sqrt(np.mean(vs**2)), rel=0.05)
+
+
+# --- numba --------------------------------------------------------------------------------
+def njit_tree(fn, _done=None):
+    """numba.njit of ``fn`` with every plain module-level function it calls compiled too."""
+    done = {} if _done is None else _done
+    if fn in done:
+        return done[fn]
+    g = dict(fn.__globals__)
+    for name in fn.__code__.co_names:
+        obj = g.get(name)
+        if isinstance(obj, types.FunctionType):
+            g[name] = njit_tree(obj, done)
+    new = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
+    done[fn] = numba.njit(new)
+    return done[fn]
+
+
+def test_numba_compiled_equals_python():
+    done: dict = {}
+    ka = njit_tree(inv.average_output, done)
+    ks = njit_tree(inv.svpwm_output, done)
+    rng = np.random.default_rng(7)
+    for kw in ({}, {"T_j_input": True, "limit": "hexagon", "sync_rect": False}):
+        for cls, kp, kc in ((inv.InverterAverage, inv.average_output, ka),
+                            (inv.InverterSVPWM, inv.svpwm_output, ks)):
+            p = make(cls, **kw).record()
+            for _ in range(20):
+                T_j = 80.0 if kw else None
+                args = (rng.uniform(0, 1e-3), rng.uniform(-250, 250, 2), V_DC,
+                        rng.uniform(-300, 300, 2), T_j)
+                np.testing.assert_allclose(call(kc, p, *args), call(kp, p, *args),
+                                           rtol=1e-13, atol=1e-10)
