@@ -257,28 +257,26 @@ class DiscretePIRecord(NamedTuple):
 
 
 def pi_next_integral(i_prev: float, e: float, p: DiscretePIRecord) -> float:
-    """Integral term after integrating e over one period (both methods, all modes).
-
-    Forward Euler: v = kp·e[k] + i[k] is what the output saw at sample k.
-    Backward Euler: the candidate i[k−1] + ki·Ts·e[k] is tested instead.
-    """
+    """Integral term after integrating e over one period (both methods, all modes)."""
     step = p.kiTs * e
-    if p.method == 0:
-        v = p.kp * e + i_prev
-        if p.anti_windup == 2:
+    if p.anti_windup == 2:
+        if p.method == 0:  # explicit: y, v of sample k
+            v = p.kp * e + i_prev
             ys = min(max(v, p.lower), p.upper)
             return i_prev + step + p.kbTs * (ys - v)
-    else:
         v = p.kp * e + i_prev + step
-        if p.anti_windup == 2:
-            if v > p.upper:  # implicit: i = i_prev + step + kbTs·(upper − kp·e − i)
-                return (i_prev + step + p.kbTs * (p.upper - p.kp * e)) / (1.0 + p.kbTs)
-            if v < p.lower:
-                return (i_prev + step + p.kbTs * (p.lower - p.kp * e)) / (1.0 + p.kbTs)
-            return i_prev + step
-    if p.anti_windup == 1 and ((v > p.upper and step > 0.0) or (v < p.lower and step < 0.0)):
-        return i_prev
-    return i_prev + step
+        if v > p.upper:  # implicit: i = i_prev + step + kbTs·(upper − kp·e − i)
+            return (i_prev + step + p.kbTs * (p.upper - p.kp * e)) / (1.0 + p.kbTs)
+        if v < p.lower:
+            return (i_prev + step + p.kbTs * (p.lower - p.kp * e)) / (1.0 + p.kbTs)
+        return i_prev + step
+    i_new = i_prev + step
+    if p.anti_windup == 1:
+        if step > 0.0 and p.kp * e + i_new > p.upper:
+            return max(i_prev, p.upper - p.kp * e)
+        if step < 0.0 and p.kp * e + i_new < p.lower:
+            return min(i_prev, p.lower - p.kp * e)
+    return i_new
 
 
 def pi_output(t, x, z, u, p, y):
@@ -306,9 +304,12 @@ class DiscretePI(_Discrete):
 
     sat clamps to [lower, upper]. Anti-windup (``anti_windup``):
 
-    - ``clamping`` (default): the integral does not change at a sample where the
-      unsaturated output v (v = kp·e[k] + i[k] for forward Euler, kp·e[k] + i[k−1] +
-      ki·Ts·e[k] for backward Euler) is beyond a limit and ki·e[k] pushes further out;
+    - ``clamping`` (default, conditional integration): while ki·e[k] pushes the
+      unsaturated output kp·e[k] + i beyond a limit L, integration stops where it would
+      cross the limit: i_new = max(i_old, U − kp·e[k]) at the upper limit U (mirrored
+      at the lower one), i.e. the integral never grows beyond what holds the output at
+      L, and it never moves against the error because of the clamp. Under a constant
+      error e the integral thus freezes at L − kp·e;
     - ``back_calculation``: the integral is driven back by kb·(y − v):
       forward Euler i[k+1] = i[k] + Ts·(ki·e[k] + kb·(y[k] − v[k])) (needs 0 < kb·Ts < 2);
       backward Euler uses y, v of sample k itself (solved exactly, stable for any kb > 0);
