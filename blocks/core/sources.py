@@ -179,19 +179,23 @@ class Sine(_TimeSource):
 class PulseRecord(NamedTuple):
     amplitude: float
     period: float
-    width: float  # duty·period [s]
+    duty: float
     delay: float
+
+
+PULSE_EDGE_TOL = 1e-9  # fraction of a period within which t counts as on an edge
 
 
 def pulse_output(t, x, z, u, p, y):
     if t < p.delay:
         y[0] = 0.0
         return
-    phase = (t - p.delay) - p.period * math.floor((t - p.delay) / p.period)
-    # tolerate rounding of t = k·h: a phase a hair below one period is the next pulse
-    if p.period - phase <= 1e-12 * p.period:
-        phase = 0.0
-    y[0] = p.amplitude if phase < p.width else 0.0
+    c = (t - p.delay) / p.period  # periods since the first pulse
+    f = c - math.floor(c)  # fraction of the current period
+    # t = k·h carries rounding: a time a hair before an edge is taken as on the edge
+    if 1.0 - f <= PULSE_EDGE_TOL:
+        f = 0.0
+    y[0] = p.amplitude if f < p.duty - PULSE_EDGE_TOL else 0.0
 
 
 @register("sources.pulse")
@@ -200,7 +204,8 @@ class Pulse(_TimeSource):
 
     The first pulse starts at t = delay (y = 0 before); ``period`` in s, ``duty`` the
     fraction of the period the pulse is high (0: always 0, 1: always amplitude from
-    delay on).
+    delay on). A time within 1e-9 periods before an edge counts as on the edge, so that
+    t = k·h hits each edge at the intended tick despite rounding.
     """
 
     class Params(BlockParams):
@@ -226,9 +231,7 @@ class Pulse(_TimeSource):
 
     def record(self) -> PulseRecord:
         p = self.params
-        return PulseRecord(
-            float(p.amplitude), float(p.period), float(p.duty * p.period), float(p.delay)
-        )
+        return PulseRecord(float(p.amplitude), float(p.period), float(p.duty), float(p.delay))
 
 
 # --- clock -----------------------------------------------------------------------------
@@ -389,7 +392,7 @@ class Table(Block):
             options = (("file", self.file), ("time/values", self.time), ("cycle", self.cycle))
             given = [k for k, v in options if v is not None]
             if self.values is not None and self.time is None:
-                given.append("values")
+                raise ValueError("values are given without time: add time, one entry per value")
             if len(given) != 1:
                 raise ValueError(
                     "give exactly one data source: file (a CSV), time with values (inline), "
