@@ -1,0 +1,30 @@
+# Two entry points that work on a fresh machine (Python ≥ 3.11 with venv):
+#   make demo   set up .venv, run the shipped demo diagram → out/ results + plot
+#   make test   set up .venv with the test extras and the template plugin, lint, test
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+DEMO ?= diagrams/examples/drive_cycle_wltc.yaml
+
+.PHONY: demo test setup setup-test clean
+
+$(BIN)/python:
+	$(PY) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+
+setup: $(BIN)/python
+	$(BIN)/pip install --quiet -e .
+
+setup-test: $(BIN)/python
+	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/pip install --quiet ./plugins/blocksim-template
+
+demo: setup
+	$(BIN)/blocksim run $(DEMO) -o out/demo.csv --plot out/demo.png --no-progress
+
+test: setup-test
+	$(BIN)/ruff check .
+	$(BIN)/pytest tests plugins/blocksim-template/tests
+
+clean:
+	rm -rf $(VENV) out build *.egg-info

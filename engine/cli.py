@@ -1,0 +1,256 @@
+"""The ``blocksim`` command line: a thin layer over :mod:`blocksim.api`.
+
+Exit codes: 0 success; 1 unexpected internal error (a bug: please report it with
+``--debug`` output); 2 the diagram, a file or the command line is wrong; 3 the run
+stopped part-way (what was computed is written); 130 interrupted with Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .errors import BlocksimError, SimulationError
+
+EXIT_OK, EXIT_BUG, EXIT_INPUT, EXIT_FAILED_RUN, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+
+def _parse_sets(items: list[str]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise BlocksimError(f"--set takes name=value (e.g. --set J=0.02), got '{item}'")
+        try:
+            out[key.strip()] = yaml.safe_load(value)
+        except yaml.YAMLError:
+            out[key.strip()] = value
+    return out
+
+
+def _progress_bar(enabled: bool):
+    """A tqdm bar on a terminal, shown only for runs longer than ~2 s."""
+    if not enabled or not sys.stderr.isatty():
+        return None, lambda: None
+    from tqdm import tqdm
+
+    bar = tqdm(total=1.0, delay=2.0, unit="s sim", bar_format="{l_bar}{bar}| t = {n:.3g}/{total:.3g} s [{elapsed}<{remaining}]")
+
+    def update(t: float, t_end: float) -> None:
+        bar.total = t_end
+        bar.n = t
+        bar.refresh()
+
+    return update, bar.close
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from . import api, model
+    from .plot import plot
+
+    model.allow_plugins(args.allow_plugins)
+    solver: dict[str, Any] = {}
+    if args.solver:
+        solver["method"] = args.solver
+    if args.step:
+        solver["step"] = args.step
+    if args.t_end is not None:
+        solver["t_end"] = args.t_end
+    checked = api.load(args.diagram, _parse_sets(args.set), solver)
+    if checked.model.plugins:
+        print(f"imported plugin modules: {', '.join(checked.model.plugins)}", file=sys.stderr)
+    update, close = _progress_bar(not args.no_progress)
+    code = EXIT_OK
+    try:
+        res = api.run(checked, backend=args.backend, progress=update)
+    except SimulationError as exc:
+        res = getattr(exc, "results", None)
+        code = EXIT_INTERRUPTED if res is not None and res.status == "interrupted" else EXIT_FAILED_RUN
+        print(f"blocksim: run stopped: {exc}", file=sys.stderr)
+        if res is None:
+            return code
+    finally:
+        close()
+    out = Path(args.output) if args.output else Path(args.diagram).with_suffix(".csv").name
+    res.write(out)
+    kept = f"{len(res.time)} samples up to t = {res.time[-1]:.6g} s" if len(res.time) else "no samples"
+    print(f"results: {out} ({kept}, {len(res.columns)} columns, "
+          f"{res.metadata['wall_time_s']:.3g} s wall)")
+    if code != EXIT_OK:
+        print("         (partial: everything computed before the stop)")
+    if args.plot:
+        plot(res, args.plot, checked.model.plot)
+        print(f"plot: {args.plot}")
+    return code
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from . import api, model
+
+    model.allow_plugins(args.allow_plugins)
+    checked = api.load(args.diagram, _parse_sets(args.set))
+    m = checked.model
+    s = m.solver
+    print(f"{args.diagram}: OK")
+    print(f"  blocks: {len(m.blocks)}   connections: {len(m.connections)}   "
+          f"solver: {s.method}, base step {checked.base_step:g} s, t_end {s.t_end:g} s")
+    rates: dict[str, list[str]] = {}
+    for name, rate in checked.rates.items():
+        rates.setdefault(str(rate), []).append(name)
+    print("  rates:")
+    for rate, names in rates.items():
+        print(f"    {rate}: {', '.join(names)}")
+    print("  execution order:")
+    for i, name in enumerate(checked.order, 1):
+        print(f"    {i:3d}. {name} ({m.blocks[name].type_name})")
+    print("  algebraic loops: none")
+    return EXIT_OK
+
+
+def cmd_blocks(args: argparse.Namespace) -> int:
+    from . import registry
+    from .docgen import block_markdown
+
+    if args.type:
+        print(block_markdown(registry.get(args.type)))
+        return EXIT_OK
+    types = registry.all_types()
+    width = max((len(n) for n in types), default=10)
+    for name, cls in types.items():
+        print(f"{name:<{width}}  {cls.summary()}")
+    print(f"\n{len(types)} block types. `blocksim blocks TYPE` shows one in full.")
+    return EXIT_OK
+
+
+def cmd_docs(args: argparse.Namespace) -> int:
+    from .docgen import reference_markdown
+
+    Path(args.output).write_text(reference_markdown(), encoding="utf-8")
+    print(f"wrote {args.output}")
+    return EXIT_OK
+
+
+def graph_dot(checked) -> str:
+    """DOT text of a checked diagram: blocks as boxes, connections labelled by port."""
+    m = checked.model
+    lines = ["digraph blocksim {", "  rankdir=LR;", '  node [shape=box, fontname="Helvetica"];']
+    for name, block in m.blocks.items():
+        rate = checked.rates[name]
+        lines.append(f'  "{name}" [label="{name}\\n{block.type_name}\\n{rate}"];')
+    for c in m.connections:
+        lines.append(f'  "{c.src[0]}" -> "{c.dst[0]}" [label="{c.src[1]}→{c.dst[1]}", fontsize=9];')
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+def cmd_graph(args: argparse.Namespace) -> int:
+    from . import api, model
+
+    model.allow_plugins(args.allow_plugins)
+    dot = graph_dot(api.load(args.diagram))
+    out = Path(args.output)
+    if out.suffix == ".svg":
+        exe = shutil.which("dot")
+        if exe is None:
+            fallback = out.with_suffix(".dot")
+            fallback.write_text(dot)
+            print(f"graphviz `dot` is not installed: wrote DOT text to {fallback} instead "
+                  "(install graphviz for SVG)")
+            return EXIT_OK
+        svg = subprocess.run([exe, "-Tsvg"], input=dot, capture_output=True, text=True, check=True)
+        out.write_text(svg.stdout)
+    else:
+        out.write_text(dot)
+    print(f"wrote {out}")
+    return EXIT_OK
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from .plot import plot
+    from .results import read
+
+    res = read(args.results)
+    plot(res, args.output, signals=args.signals or None, title=Path(args.results).name)
+    print(f"wrote {args.output}")
+    return EXIT_OK
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="blocksim", description="Typed block diagrams in YAML: "
+                                 "check, run and plot.", epilog=__doc__.split("\n\n", 1)[1])
+    ap.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    def diagram_args(p: argparse.ArgumentParser) -> None:
+        p.add_argument("diagram", help="diagram YAML file")
+        p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                       help="override a parameter (or block.param); repeatable")
+        p.add_argument("--allow-plugins", action="store_true",
+                       help="import the plugin modules the diagram names (runs their code)")
+
+    p = sub.add_parser("run", help="simulate a diagram and write its results")
+    diagram_args(p)
+    p.add_argument("-o", "--output", help="results file: .csv .npz .parquet .mat "
+                   "(default: <diagram>.csv in the current folder)")
+    p.add_argument("--t-end", type=float, help="end time (s)")
+    p.add_argument("--solver", help="euler|heun|rk4 or RK45|LSODA|BDF|...")
+    p.add_argument("--step", type=float, help="base step (s) for fixed-step solvers")
+    p.add_argument("--backend", default="python", help="python (default)")
+    p.add_argument("--plot", help="also draw the diagram's `plot:` figure (or all signals) here")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("check", help="check a diagram; print blocks, rates, order, loops")
+    diagram_args(p)
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("blocks", help="list block types, or document one")
+    p.add_argument("type", nargs="?", help="a block type, e.g. math.gain")
+    p.set_defaults(func=cmd_blocks)
+
+    p = sub.add_parser("docs", help="write the block reference (markdown)")
+    p.add_argument("-o", "--output", default="docs/blocks.md")
+    p.set_defaults(func=cmd_docs)
+
+    p = sub.add_parser("graph", help="draw the diagram's graph (SVG with graphviz, else DOT)")
+    p.add_argument("diagram")
+    p.add_argument("-o", "--output", required=True, help="file.svg or file.dot")
+    p.add_argument("--allow-plugins", action="store_true")
+    p.set_defaults(func=cmd_graph)
+
+    p = sub.add_parser("plot", help="plot signals of a results file")
+    p.add_argument("results", help="results file (.csv .npz .parquet .mat)")
+    p.add_argument("signals", nargs="*", help="signal names (default: the first few)")
+    p.add_argument("-o", "--output", required=True, help="figure file, e.g. fig.png")
+    p.set_defaults(func=cmd_plot)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except BlocksimError as exc:
+        if args.debug:
+            raise
+        print(f"blocksim: error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print("blocksim: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as exc:  # a bug: say so, briefly
+        if args.debug:
+            raise
+        print(f"blocksim: internal error: {type(exc).__name__}: {exc} (rerun with --debug "
+              "for the traceback, and please report it)", file=sys.stderr)
+        return EXIT_BUG
+
+
+if __name__ == "__main__":
+    sys.exit(main())
