@@ -6,6 +6,7 @@ import math
 import types
 from pathlib import Path
 
+import blocksim
 import numba
 import numpy as np
 import pytest
@@ -253,3 +254,74 @@ def test_numba_compiled_equals_python():
                         rng.uniform(-300, 300, 2), T_j)
                 np.testing.assert_allclose(call(kc, p, *args), call(kp, p, *args),
                                            rtol=1e-13, atol=1e-10)
+
+
+# --- diagram level: DC link + inverter + RL load ----------------------------------------------
+DC_REF = ROOT / "diagrams" / "params" / "dc_supply_ref.yaml"
+R_L, L_L = 0.5, 0.3e-3
+V_REF = [150.0, 60.0]
+
+
+def _steady_link(p):
+    """Fixed point i_bat = (P_ac + P_loss)(v_C)/v_C with v_C = E - (R_dc + R_c)·i_bat."""
+    i_ab = np.array(V_REF) / R_L
+    i = 0.0
+    for _ in range(50):
+        v_c = 360.0 - 2e-3 * i
+        i = call(inv.average_output, p, 0.0, V_REF, v_c, i_ab)[2]
+    return i, 360.0 - 2e-3 * i, i_ab
+
+
+def _drive_diagram(kind, i_bat0, v_c0, i_ab0, step, t_end):
+    return {
+        "blocksim": 1,
+        "include": [str(DC_REF)],
+        "blocks": {
+            "ref": {"type": "sources.constant", "params": {"value": V_REF}},
+            "dc": {"type": "electrical.dc_link",
+                   "params": {"E": "E_dc", "R_dc": "R_dc", "L_dc": "L_dc", "R_c": "R_c",
+                              "C_dc": "C_dc", "R_esr": "R_esr", "i_bat0": i_bat0,
+                              "v_C0": v_c0}},
+            "inv": {"type": kind, "params": {"device": str(DEVICE_FILE), "f_sw": "f_sw",
+                                             "t_dead": 200e-9}},
+            "load": {"type": "linear.state_space",
+                     "params": {"A": [[-R_L / L_L, 0.0], [0.0, -R_L / L_L]],
+                                "B": [[1 / L_L, 0.0], [0.0, 1 / L_L]],
+                                "C": [[1.0, 0.0], [0.0, 1.0]], "x0": list(i_ab0)}},
+        },
+        "connections": ["ref.y -> inv.v_ab_ref", "dc.v_C -> inv.v_dc", "inv.i_dc -> dc.i_dc",
+                        "inv.v_ab -> load.u", "load.y -> inv.i_ab"],
+        "solver": {"method": "rk4", "step": step, "t_end": t_end},
+    }
+
+
+def test_diagram_average_drive_holds_its_steady_state(avg):
+    i_bat, v_c, i_ab = _steady_link(avg)
+    res = blocksim.run(_drive_diagram("electrical.inverter_average", i_bat, v_c, i_ab,
+                                      1e-5, 2e-3))
+    np.testing.assert_allclose(res["dc.i_bat"], i_bat, rtol=1e-9)
+    np.testing.assert_allclose(res["load.y"], np.tile(i_ab, (len(res.time), 1)), rtol=1e-9)
+    # DC power = AC power + inverter losses; battery power = DC power + DC-side losses
+    p_dc = res["dc.v_C"] * res["inv.i_dc"]
+    np.testing.assert_allclose(p_dc, res["inv.P_ac"] + res["inv.P_loss"], rtol=1e-12)
+    np.testing.assert_allclose(res["dc.P_bat"], res["dc.v_dc"] * res["inv.i_dc"]
+                               + res["dc.P_loss_dc"], rtol=1e-9)
+
+
+def test_diagram_switching_drive_matches_average_on_period_means(avg):
+    i_bat, v_c, i_ab = _steady_link(avg)
+    n_per = 64  # steps per carrier period
+    res = blocksim.run(_drive_diagram("electrical.inverter_svpwm", i_bat, v_c, i_ab,
+                                      1 / (F_SW * n_per), 20 / F_SW))
+    last = slice(len(res.time) - 10 * n_per - 1, len(res.time) - 1)  # last 10 periods
+    # A fixed step resolves each PWM edge to one step, so a leg's duty seen on the step
+    # grid is off by at most 2/n_per (two edges per period). That bounds the period means:
+    # |Δv| ≤ 4·v_dc/n_per (αβ, from three legs) and |Δi_dc| ≤ Σ|i_k|·2/n_per.
+    # Observed at 64 steps per period: 1.3 V of 22.5 V allowed, 1.5 % of 8.5 % allowed.
+    i_abc = np.array([i_ab[0], -0.5 * i_ab[0] + 0.5 * math.sqrt(3) * i_ab[1],
+                      -0.5 * i_ab[0] - 0.5 * math.sqrt(3) * i_ab[1]])
+    v_mean = res["inv.v_ab"][last].mean(axis=0)
+    assert np.abs(v_mean - V_REF).max() < 4 * 360.0 / n_per
+    assert abs(res["inv.i_dc"][last].mean() - i_bat) < np.abs(i_abc).sum() * 2 / n_per
+    # the RL load filters the edges: its mean current is within 1 % of v_ref/R
+    assert res["load.y"][last].mean(axis=0) == pytest.approx(i_ab, rel=0.01)
