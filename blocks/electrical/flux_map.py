@@ -41,7 +41,9 @@ File formats (keys / column names are the same in every format):
 - CSV: a header line ``i_d,i_q,psi_d,psi_q`` (any column order) and one row per grid point,
   every (i_d, i_q) combination exactly once, rows in any order. Lines starting with ``#``
   are comments.
-- Iron-loss map: the same, with ``P_fe`` [W] instead of (or besides) ``psi_d, psi_q``.
+- Iron-loss map: the same, with ``P_fe`` [W] instead of (or besides) ``psi_d, psi_q``; as
+  CSV also the matrix layout (first row: a label and the i_q breakpoints; each further
+  row: an i_d breakpoint and the losses), as in ``diagrams/params/iron_loss_map_ref.csv``.
 
 The dq frame is amplitude-invariant, d aligned with the magnet flux (ψ_d(0, 0) > 0).
 """
@@ -419,6 +421,40 @@ def _read_csv_grid(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
     return out
 
 
+def _is_matrix_csv(path: Path) -> bool:
+    """Matrix layout: first data line = label + numeric i_q breakpoints."""
+    for ln in path.read_text().splitlines():
+        if ln.strip() and not ln.startswith("#"):
+            cells = ln.split(",")[1:]
+            try:
+                [float(c) for c in cells]
+            except ValueError:
+                return False
+            return len(cells) >= 2
+    return False
+
+
+def _read_csv_matrix(path: Path, key: str) -> dict[str, np.ndarray]:
+    """One table in matrix layout: first row = label + i_q breakpoints [A]; each further row =
+    i_d breakpoint [A] + the values at that i_d."""
+    where = str(path)
+    lines = [ln for ln in path.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    try:
+        i_q = np.array([float(c) for c in lines[0].split(",")[1:]])
+        rows = [[float(c) for c in ln.split(",")] for ln in lines[1:]]
+    except ValueError as exc:
+        raise FluxMapError(f"{where}: a CSV cell is not numeric ({exc}).") from None
+    bad = [k for k, r in enumerate(rows) if len(r) != i_q.size + 1]
+    if bad or not rows:
+        raise FluxMapError(
+            f"{where}: matrix layout needs every row to hold an i_d value and {i_q.size} values "
+            f"(one per i_q breakpoint of the first row); data row {bad[0] + 1 if bad else 1} "
+            f"does not."
+        )
+    data = np.array(rows)
+    return {"i_d": data[:, 0], "i_q": i_q, key: data[:, 1:]}
+
+
 def _read_arrays(path: str | Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
     path = Path(path)
     where = str(path)
@@ -427,6 +463,8 @@ def _read_arrays(path: str | Path, keys: tuple[str, ...]) -> dict[str, np.ndarra
                            f"resolved against the YAML file that sets them).")
     suffix = path.suffix.lower()
     if suffix == ".csv":
+        if len(keys) == 3 and _is_matrix_csv(path):
+            return _read_csv_matrix(path, keys[2])
         return _read_csv_grid(path, keys)
     if suffix == ".npz":
         try:
