@@ -139,13 +139,14 @@ class Block:
     def infer_output_widths(self, input_widths: dict[str, int]) -> dict[str, int]:
         """Widths of the outputs, given the input widths known so far.
 
-        Outputs declared ``None`` take the width of the inherited-width inputs once all
-        of those are known. Blocks whose output width comes from a parameter override
-        this. The engine calls it until every width is known; return only what is known.
+        Outputs declared ``None`` take the width of the inherited-width inputs as soon as
+        one of them is known (``check_widths`` then checks they agree). Blocks whose output
+        width comes from a parameter override this. The engine calls it until every width
+        is known; return only what is known.
         """
         inherited = [p.name for p in self.input_ports() if p.width is None]
         known = [input_widths[n] for n in inherited if n in input_widths]
-        common = max(known) if inherited and len(known) == len(inherited) else None
+        common = max(known) if known else None
         out: dict[str, int] = {}
         for port in self.output_ports():
             if port.width is not None:

@@ -332,12 +332,12 @@ def check(model: Model) -> Checked:
     drivers, errors = check_connections(model)
     if errors:
         raise DiagramError(errors)
-    widths, errors = resolve_widths(model, drivers)
-    errors += check_units(model, drivers)
-    if errors:
-        raise DiagramError(errors)
     g = port_graph(model, drivers)
     errors = algebraic_loops(g, model)
+    if errors:
+        raise DiagramError(errors)
+    widths, errors = resolve_widths(model, drivers)
+    errors += check_units(model, drivers)
     if errors:
         raise DiagramError(errors)
     order = execution_order(model, g)

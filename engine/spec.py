@@ -10,10 +10,19 @@ from __future__ import annotations
 
 import difflib
 import re
+import typing
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
 from .errors import DiagramError, Diagnostic, Location
 from .yamlio import LineDict, line_of, load_yaml
@@ -126,6 +135,14 @@ class DiagramSpec(ParameterFileSpec):
     log: LogSpec = Field(default_factory=LogSpec)
     plot: PlotSpec | None = None
 
+    @field_validator("connections", "inports", "outports", "plugins", mode="before")
+    @classmethod
+    def _empty_section(cls, v: Any, info: ValidationInfo) -> Any:
+        """A key written with nothing under it (``connections:``) means empty."""
+        if v is None:
+            return {} if info.field_name in ("inports", "outports") else []
+        return v
+
     @field_validator("blocks")
     @classmethod
     def _names(cls, v: dict[str, BlockSpec]) -> dict[str, BlockSpec]:
@@ -137,23 +154,33 @@ class DiagramSpec(ParameterFileSpec):
         return v
 
 
+def _step(annotation: Any, key: Any) -> Any:
+    """The annotation reached from ``annotation`` by one key of an error location."""
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        field = annotation.model_fields.get(str(key))
+        return field.annotation if field else None
+    origin, args = typing.get_origin(annotation), typing.get_args(annotation)
+    if origin is dict:
+        return args[1]
+    if origin is list:
+        return args[0]
+    for arg in args:  # a union: the first member the key fits
+        found = _step(arg, key)
+        if found is not None:
+            return found
+    return None
+
+
 def _model_for(loc: tuple[Any, ...], root: type[BaseModel]) -> type[BaseModel] | None:
     """The pydantic model that owns the last key of ``loc`` (for 'did you mean')."""
-    model: Any = root
+    annotation: Any = root
     for key in loc[:-1]:
-        if isinstance(model, type) and issubclass(model, BaseModel):
-            field = model.model_fields.get(str(key))
-            if field is None:
-                return None
-            model = field.annotation
-        if model in (dict[str, BlockSpec],):
-            model = BlockSpec
-            continue
-        args = getattr(model, "__args__", ())
-        for a in args:
-            if isinstance(a, type) and issubclass(a, BaseModel):
-                model = a
-    return model if isinstance(model, type) and issubclass(model, BaseModel) else None
+        annotation = _step(annotation, key)
+    candidates = [annotation, *typing.get_args(annotation)]
+    for c in candidates:
+        if isinstance(c, type) and issubclass(c, BaseModel):
+            return c
+    return None
 
 
 def diagnostics_from(

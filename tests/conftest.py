@@ -1,0 +1,35 @@
+"""Shared fixtures: writing small diagrams to files, running the CLI in-process."""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from blocksim import cli
+
+
+@pytest.fixture
+def write(tmp_path: Path):
+    """write("name.yaml", text) → path of a dedented file in a temporary folder."""
+
+    def _write(name: str, text: str) -> Path:
+        path = tmp_path / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(textwrap.dedent(text).lstrip())
+        return path
+
+    return _write
+
+
+@pytest.fixture
+def run_cli(capsys):
+    """run_cli(*args) → (exit code, stdout, stderr) of `blocksim *args`."""
+
+    def _run(*args: str) -> tuple[int, str, str]:
+        code = cli.main([str(a) for a in args])
+        out = capsys.readouterr()
+        return code, out.out, out.err
+
+    return _run
