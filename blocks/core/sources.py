@@ -357,8 +357,8 @@ class Table(Block):
     first and last sample. The data come from exactly one of:
 
     - ``file``: a CSV with a header row; the first column is time [s], ``column``
-      selects one value column by name (or a list of names); default every remaining
-      column (output width = number of value columns);
+      selects value columns by name (one name, several separated by commas, or a list);
+      default every remaining column (output width = number of value columns);
     - ``time`` and ``values`` inline: ``values`` has one entry per time, a number or a
       list of one value per output element;
     - ``cycle``: a shipped standard drive cycle (``blocksim.data/cycles/<name>.csv``,
@@ -371,7 +371,8 @@ class Table(Block):
     class Params(BlockParams):
         file: Path | None = Param(None, description="CSV file: header, time column, values")
         column: str | list[str] | None = Param(
-            None, description="value column(s) of the file (default: all after time)"
+            None, description="value column(s) of the file: a name, 'a, b' or a list "
+            "(default: all columns after time)"
         )
         time: list[float] | None = Param(None, unit="s", description="inline sample times")
         values: list[float] | list[list[float]] | None = Param(
@@ -449,7 +450,10 @@ class Table(Block):
             if self.column is None:
                 cols = list(range(1, len(header)))
             else:
-                wanted = [self.column] if isinstance(self.column, str) else list(self.column)
+                if isinstance(self.column, str):
+                    wanted = [c.strip() for c in self.column.split(",")]
+                else:
+                    wanted = list(self.column)
                 missing = [c for c in wanted if c not in names]
                 if missing or not wanted:
                     raise ValueError(

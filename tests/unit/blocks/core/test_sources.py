@@ -175,6 +175,23 @@ def test_table_file_columns(tmp_path):
     np.testing.assert_allclose(at(blk, [3.0]), [[200.0]])
     blk = build(s.Table, file=f, column=["w_ref", "T_ref"])
     np.testing.assert_allclose(at(blk, [1.0]), [[50.0, 5.0]])
+    blk = build(s.Table, file=f, column="w_ref, T_ref")
+    np.testing.assert_allclose(at(blk, [1.0]), [[50.0, 5.0]])
+
+
+def test_table_file_relative_to_the_diagram(tmp_path):
+    write(tmp_path / "ref.csv", "time_s,T_ref,w_ref\n0,0,0\n2,10,100\n")
+    (tmp_path / "d.yaml").write_text(
+        "blocksim: 1\n"
+        "blocks:\n"
+        "  tab: {type: sources.table, params: {file: ref.csv, column: 'w_ref, T_ref'}}\n"
+        "  x: {type: linear.integrator}\n"
+        "connections: [tab.y -> x.u]\n"
+        "solver: {method: heun, step: 0.25, t_end: 2.0}\n"
+    )
+    res = blocksim.run(tmp_path / "d.yaml")
+    np.testing.assert_allclose(res["tab.y"][-1], [100.0, 10.0])
+    np.testing.assert_allclose(res["x.y"][-1], [100.0, 10.0])  # ∫ of a ramp to 2 s
 
 
 def test_table_file_errors(tmp_path):
