@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import types
 import warnings
@@ -28,6 +29,7 @@ from scipy import signal
 # --------------------------------------------------------------------------------------
 
 
+@functools.cache  # compile each kernel once per test module
 def jit(fn):
     """numba.njit of a kernel, with the plain module-level helpers it calls compiled too."""
     g = dict(fn.__globals__)
@@ -358,3 +360,81 @@ def test_initial_value_width_errors():
     assert "y0 has 2 elements" in blk.check_widths({"u": 3, "y": 3})
     blk = DiscretePI("pi", DiscretePI.Params(Ts=0.1, kp=1, ki=1, i0=[1.0, 2.0]), {})
     assert "i0 has 2 elements" in blk.check_widths({"e": 3, "y": 3})
+
+
+# --------------------------------------------------------------------------------------
+# through the engine (blocksim.run with dict diagrams)
+# --------------------------------------------------------------------------------------
+
+
+def test_zoh_and_unit_delay_timing_through_the_engine():
+    import blocksim
+
+    diagram = {
+        "blocksim": 1,
+        "blocks": {
+            "s": {"type": "sources.sine", "params": {"frequency": 1.0}},
+            "h": {"type": "discrete.zoh", "params": {"Ts": 0.1, "offset": 0.05}},
+            "d": {"type": "discrete.unit_delay", "params": {"Ts": 0.1, "y0": -1.0}},
+        },
+        "connections": ["s.y -> h.u", "s.y -> d.u"],
+        "solver": {"method": "rk4", "step": 1e-2, "t_end": 0.5},
+    }
+    res = blocksim.run(diagram)
+    t = res.time
+    k = np.round(t / 1e-2).astype(int)
+    # ZOH: the sine sampled at the last hit 0.05 + 0.1·n ≤ t (0 before the first hit)
+    n = (k - 5) // 10
+    held = np.where(k >= 5, np.sin(2 * np.pi * (0.05 + 0.1 * n)), 0.0)
+    assert np.allclose(res["h.y"], held, atol=1e-12)
+    # delay: y = u at the previous hit, y0 until the second hit
+    m = k // 10
+    delayed = np.where(m >= 1, np.sin(2 * np.pi * 0.1 * (m - 1)), -1.0)
+    assert np.allclose(res["d.y"], delayed, atol=1e-12)
+
+
+def test_pi_on_discrete_plant_through_the_engine():
+    import blocksim
+
+    a = A_LAG
+    diagram = {
+        "blocksim": 1,
+        "parameters": {"Ts": 0.01, "a": a},
+        "blocks": {
+            "r": {"type": "sources.step", "params": {"t_step": 0.0, "final": 1.0}},
+            "e": {"type": "math.sum", "params": {"signs": "+-"}},
+            "pi": {"type": "discrete.pi", "params": {"Ts": "Ts", "kp": 0.5, "ki": 20.0}},
+            "plant": {
+                "type": "discrete.transfer_function",
+                "params": {"Ts": "Ts", "num": ["2*(1 - a)"], "den": [1, "-a"]},
+            },
+        },
+        "connections": ["r.y -> e.u1", "plant.y -> e.u2", "e.y -> pi.e", "pi.y -> plant.u"],
+        "solver": {"method": "euler", "step": 1e-3, "t_end": 4.0},
+    }
+    res = blocksim.run(diagram)
+    y_ref, _, _ = closed_loop(dict(Ts=0.01, kp=0.5, ki=20.0), n=401)
+    hits = np.round(res.time / 1e-3).astype(int) % 10 == 0
+    assert np.allclose(res["plant.y"][hits], y_ref, atol=1e-12)
+    assert abs(res["plant.y"][-1] - 1.0) < 1e-9
+
+
+def test_discrete_tf_through_the_engine_matches_dlsim():
+    import blocksim
+
+    num, den, Ts = [0.5, -0.2, 0.1], [1.0, -1.2, 0.5], 0.05
+    diagram = {
+        "blocksim": 1,
+        "blocks": {
+            "s": {"type": "sources.sine", "params": {"frequency": 0.7}},
+            "tf": {
+                "type": "discrete.transfer_function",
+                "params": {"Ts": Ts, "num": num, "den": den},
+            },
+        },
+        "connections": ["s.y -> tf.u"],
+        "solver": {"method": "rk4", "step": Ts, "t_end": 5.0},
+    }
+    res = blocksim.run(diagram)
+    _, y_ref = signal.dlsim((num, den, Ts), np.sin(2 * np.pi * 0.7 * res.time))
+    assert np.allclose(res["tf.y"], y_ref[:, 0], atol=1e-12)

@@ -6,6 +6,7 @@ it owns the state, calls ``output`` then ``derivative`` at each stage.
 
 from __future__ import annotations
 
+import functools
 import math
 import types
 
@@ -27,6 +28,7 @@ from scipy import linalg, signal
 # --------------------------------------------------------------------------------------
 
 
+@functools.cache  # compile each kernel once per test module
 def jit(fn):
     """numba.njit of a kernel, with the plain module-level helpers it calls compiled too."""
     g = dict(fn.__globals__)
@@ -304,3 +306,59 @@ def test_per_element_initial_value_width_error():
     assert "y0 has 2 elements but the signal has width 3" in blk.check_widths({"u": 3, "y": 3})
     blk = Integrator("int", Integrator.Params(x0=[1.0, 2.0]), {})
     assert "x0 has 2 elements" in blk.check_widths({"u": 3, "y": 3})
+
+
+# --------------------------------------------------------------------------------------
+# through the engine (blocksim.run with dict diagrams)
+# --------------------------------------------------------------------------------------
+
+
+def lag_diagram(method: str) -> dict:
+    return {
+        "blocksim": 1,
+        "parameters": {"tau": 0.5},
+        "blocks": {
+            "src": {"type": "sources.step", "params": {"t_step": 0.0, "final": 1.0}},
+            "lag": {"type": "linear.first_order", "params": {"tau": "tau", "K": 2.0}},
+        },
+        "connections": ["src.y -> lag.u"],
+        "solver": {"method": method, "step": 1e-2, "t_end": 2.0},
+    }
+
+
+@pytest.mark.parametrize("method,tol", [("rk4", 1e-8), ("RK45", 1e-6)])
+def test_first_order_step_through_the_engine(method, tol):
+    import blocksim
+
+    res = blocksim.run(lag_diagram(method))
+    exact = 2.0 * (1.0 - np.exp(-res.time / 0.5))
+    assert res.time[-1] == pytest.approx(2.0)
+    assert np.max(np.abs(res["lag.y"] - exact)) < tol
+
+
+def test_closed_loop_transfer_function_and_algebraic_loop_through_the_engine():
+    import blocksim
+
+    # unity negative feedback around 1/(s + 1): Y/R = 1/(s + 2), y = (1 − e^{−2t})/2
+    diagram = {
+        "blocksim": 1,
+        "blocks": {
+            "r": {"type": "sources.step", "params": {"t_step": 0.0}},
+            "e": {"type": "math.sum", "params": {"signs": "+-"}},
+            "g": {"type": "linear.transfer_function", "params": {"num": [1], "den": [1, 1]}},
+            "ss": {
+                "type": "linear.state_space",
+                "params": {"A": [[-2.0]], "B": [[1.0]], "C": [[1.0]]},
+            },
+        },
+        "connections": ["r.y -> e.u1", "e.y -> g.u", "g.y -> e.u2", "r.y -> ss.u"],
+        "solver": {"method": "rk4", "step": 1e-2, "t_end": 2.0},
+    }
+    res = blocksim.run(diagram)
+    exact = 0.5 * (1.0 - np.exp(-2.0 * res.time))
+    assert np.max(np.abs(res["g.y"] - exact)) < 1e-8
+    assert np.max(np.abs(res["ss.y"] - exact)) < 1e-8  # the same system as a state space
+    # a biproper TF passes u straight through: the same loop is now algebraic
+    diagram["blocks"]["g"]["params"]["num"] = [2, 1]
+    with pytest.raises(blocksim.DiagramError, match="algebraic loop"):
+        blocksim.run(diagram)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import types
 
 import numba
@@ -14,6 +15,7 @@ X = [0.0, 1.0, 3.0, 4.0]
 V = [1.0, 3.0, -1.0, 0.0]
 
 
+@functools.cache  # compile each kernel once per test module
 def jit(fn):
     """numba.njit of a kernel, with the plain module-level helpers it calls compiled too."""
     g = dict(fn.__globals__)
@@ -223,3 +225,37 @@ def test_file_errors(tmp_path):
     short = tmp_path / "short.csv"
     short.write_text("c,0,1\n0,1,2\n")
     assert "needs the x1 axis row and at least 2 rows" in err(Table2D, file=short)
+
+
+# --------------------------------------------------------------------------------------
+# through the engine (blocksim.run; a YAML file with a table file next to it)
+# --------------------------------------------------------------------------------------
+
+
+def test_tables_through_the_engine_with_a_relative_file(tmp_path):
+    import blocksim
+
+    csv = tmp_path / "data" / "map.csv"
+    csv.parent.mkdir()
+    lines = ["x0\\x1," + ",".join(repr(float(v)) for v in X1)]
+    lines += [",".join(repr(float(v)) for v in [X0[i], *TABLE[i]]) for i in range(3)]
+    csv.write_text("\n".join(lines) + "\n")
+    (tmp_path / "d.yaml").write_text(
+        """blocksim: 1
+blocks:
+  a: {type: sources.ramp, params: {slope: 1.0, initial: -0.5}}
+  b: {type: sources.ramp, params: {slope: -2.0, initial: 4.5}}
+  map: {type: lookup.table_2d, params: {file: data/map.csv}}
+  curve: {type: lookup.table_1d, params: {breakpoints: [0, 1, 3, 4], values: [1, 3, -1, 0]}}
+connections:
+  - a.y -> map.u0
+  - b.y -> map.u1
+  - a.y -> curve.u
+solver: {method: euler, step: 0.1, t_end: 4.0}
+"""
+    )
+    res = blocksim.run(tmp_path / "d.yaml")
+    a = -0.5 + res.time
+    b = 4.5 - 2.0 * res.time
+    assert np.allclose(res["map.y"], bilinear_f(np.clip(a, 0, 2.5), np.clip(b, -1, 4)), atol=1e-12)
+    assert np.allclose(res["curve.y"], np.interp(a, X, V), atol=1e-12)
