@@ -185,7 +185,7 @@ class DiscreteIntegrator(_Discrete):
 
     class Params(SampledParams):
         method: Literal["forward_euler", "backward_euler", "trapezoidal"] = Param(
-            "forward_euler", description="integration rule"
+            "forward_euler", description="forward_euler, backward_euler or trapezoidal"
         )
         K: float = Param(1.0, description="gain K")
         y0: float | list[float] = Param(0.0, description="initial integral value s[0]")
@@ -324,12 +324,12 @@ class DiscretePI(_Discrete):
         kp: float = Param(description="proportional gain (y per e)")
         ki: float = Param(description="integral gain (y per e·s)")
         method: Literal["forward_euler", "backward_euler"] = Param(
-            "forward_euler", description="integration rule of the integral term"
+            "forward_euler", description="integral rule: forward_euler or backward_euler"
         )
         lower: float | None = Param(None, description="lower output limit (none: unlimited)")
         upper: float | None = Param(None, description="upper output limit (none: unlimited)")
         anti_windup: Literal["clamping", "back_calculation", "none"] = Param(
-            "clamping", description="anti-windup scheme"
+            "clamping", description="clamping, back_calculation or none"
         )
         kb: float | None = Param(None, unit="1/s", description="back-calculation gain")
         i0: float | list[float] = Param(0.0, description="initial integral term (y's unit)")

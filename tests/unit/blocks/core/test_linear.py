@@ -316,12 +316,16 @@ def test_per_element_initial_value_width_error():
 def lag_diagram(method: str) -> dict:
     return {
         "blocksim": 1,
-        "parameters": {"tau": 0.5},
+        "parameters": {"tau": 0.5, "zeta": 0.3, "w": 5.0},
         "blocks": {
             "src": {"type": "sources.step", "params": {"t_step": 0.0, "final": 1.0}},
             "lag": {"type": "linear.first_order", "params": {"tau": "tau", "K": 2.0}},
+            "tf2": {
+                "type": "linear.transfer_function",
+                "params": {"num": [1.0], "den": [1.0, "2*zeta*w", "w**2"]},
+            },
         },
-        "connections": ["src.y -> lag.u"],
+        "connections": ["src.y -> lag.u", "src.y -> tf2.u"],
         "solver": {"method": method, "step": 1e-2, "t_end": 2.0},
     }
 
@@ -334,6 +338,7 @@ def test_first_order_step_through_the_engine(method, tol):
     exact = 2.0 * (1.0 - np.exp(-res.time / 0.5))
     assert res.time[-1] == pytest.approx(2.0)
     assert np.max(np.abs(res["lag.y"] - exact)) < tol
+    assert np.max(np.abs(res["tf2.y"] - second_order_step(res.time, 0.3, 5.0))) < tol
 
 
 def test_closed_loop_transfer_function_and_algebraic_loop_through_the_engine():
@@ -362,3 +367,29 @@ def test_closed_loop_transfer_function_and_algebraic_loop_through_the_engine():
     diagram["blocks"]["g"]["params"]["num"] = [2, 1]
     with pytest.raises(blocksim.DiagramError, match="algebraic loop"):
         blocksim.run(diagram)
+
+
+def test_mimo_state_space_through_the_engine_with_variable_step():
+    import blocksim
+
+    A = [[-1.0, 0.5], [-0.3, -2.0]]
+    B = [[1.0, 0.0], [0.5, 2.0]]
+    C = [[1.0, 1.0], [0.0, 2.0], [1.0, -1.0]]
+    D = [[0.0, 0.0], [0.0, 0.0], [0.0, 0.7]]
+    diagram = {
+        "blocksim": 1,
+        "blocks": {
+            "u": {"type": "sources.constant", "params": {"value": [1.0, -0.5]}},
+            "ss": {"type": "linear.state_space", "params": {"A": A, "B": B, "C": C, "D": D}},
+        },
+        "connections": ["u.y -> ss.u"],
+        "solver": {"method": "RK45", "step": 0.05, "t_end": 2.0, "rtol": 1e-9, "atol": 1e-12},
+    }
+    res = blocksim.run(diagram)
+    y = res["ss.y"]
+    assert y.shape == (res.time.shape[0], 3)
+    A, B, C, D, u = (np.array(M) for M in (A, B, C, D, [1.0, -0.5]))
+    for i in range(0, res.time.shape[0], 7):
+        eAt = linalg.expm(A * res.time[i])
+        x = np.linalg.solve(A, (eAt - np.eye(2)) @ B @ u)
+        assert np.allclose(y[i], C @ x + D @ u, atol=1e-7)
