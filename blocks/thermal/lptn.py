@@ -457,6 +457,8 @@ class NetworkBlock(Block):
         net = self.network()
         T0 = self.t0()
         if T0 is None:
+            if len(net.fixed) == 1:  # exactly the reference temperature
+                return np.full(net.n, float(net.T_fixed[0]))
             return net.steady_state(np.zeros(net.E.shape[1]))
         values = as_array(T0)
         if values.shape[0] not in (1, net.n):
@@ -530,7 +532,8 @@ class LPTN(NetworkBlock):
     class Params(BlockParams):
         nodes: list[NodeSpec] = Param(description="nodes: {name, C [J/K]} or {name, T [degC]}")
         edges: list[EdgeSpec] = Param(description="thermal resistances: {a, b, R [K/W]}")
-        heat_inputs: list[str] = Param(description="free nodes receiving the elements of P")
+        heat_inputs: list[str] = Param(description="free nodes receiving the elements of P "
+                                       "(a list, or one text 'a, b')")
         Ts: float | None = Param(None, unit="s", description="sample period of the exact "
                                  "ZOH form (none: continuous states)")
         T0: float | list[float] | None = Param(None, unit="degC", description="initial "
@@ -538,6 +541,13 @@ class LPTN(NetworkBlock):
                                                "without heat input)")
         fixed_inputs: bool = Param(False, description="take the fixed-node temperatures from "
                                    "input port T_fix instead of the nodes' T")
+
+        @field_validator("heat_inputs", mode="before")
+        @classmethod
+        def _names(cls, v: Any) -> Any:
+            if isinstance(v, str):
+                return [name for name in v.replace(",", " ").split() if name]
+            return v
 
         @field_validator("Ts")
         @classmethod
