@@ -304,12 +304,14 @@ class DiscretePI(_Discrete):
 
     sat clamps to [lower, upper]. Anti-windup (``anti_windup``):
 
-    - ``clamping`` (default, conditional integration): while ki·e[k] pushes the
-      unsaturated output kp·e[k] + i beyond a limit L, integration stops where it would
-      cross the limit: i_new = max(i_old, U − kp·e[k]) at the upper limit U (mirrored
-      at the lower one), i.e. the integral never grows beyond what holds the output at
-      L, and it never moves against the error because of the clamp. Under a constant
-      error e the integral thus freezes at L − kp·e;
+    - ``clamping`` (default, conditional integration): if the integration step
+      ki·Ts·e[k] would carry kp·e[k] + i beyond a limit in the direction it pushes,
+      integration stops at that limit: i_new = max(i_old, U − kp·e[k]) at the upper
+      limit U, i_new = min(i_old, L − kp·e[k]) at the lower limit L. The integral never
+      grows beyond what holds the output at the limit, and the clamp never moves it
+      against the error. Under a constant error e it freezes at U − kp·e (or L − kp·e).
+      The test uses e[k] of the sample being integrated (for forward Euler, the output
+      at k+1 then sees e[k+1] through kp);
     - ``back_calculation``: the integral is driven back by kb·(y − v):
       forward Euler i[k+1] = i[k] + Ts·(ki·e[k] + kb·(y[k] − v[k])) (needs 0 < kb·Ts < 2);
       backward Euler uses y, v of sample k itself (solved exactly, stable for any kb > 0);
