@@ -97,7 +97,8 @@ def test_sum_single_sign_reduces_over_elements():
 
 def test_sum_width_inference_waits_and_checks():
     b = m.Sum("s", m.Sum.Params(signs="++"))
-    assert b.infer_output_widths({"u1": 3}) == {}
+    assert b.infer_output_widths({}) == {}
+    assert b.infer_output_widths({"u2": 3}) == {"y": 3}
     assert b.infer_output_widths({"u1": 3, "u2": 3}) == {"y": 3}
     assert "share one width" in b.check_widths({"u1": 3, "u2": 2, "y": 3})
 
@@ -317,3 +318,22 @@ def test_sum_gain_feedback_loop_is_a_first_order_lag():
     y = res["int.y"]
     np.testing.assert_allclose(y, 2.0 * (1.0 - np.exp(-K * res.time)), atol=1e-9)
     np.testing.assert_allclose(res["err.y"], 2.0 - y, atol=1e-12)
+
+
+def test_rate_limiter_at_the_base_step_through_the_engine():
+    """A step of 3 at t = 0.1 s through a 10 /s rate limiter: y = 10·(t − 0.1 + Ts), ≤ 3."""
+    diagram = {
+        "blocksim": 1,
+        "parameters": {"Ts": "1e-3"},
+        "blocks": {
+            "u": {"type": "sources.step", "params": {"t_step": 0.1, "final": 3.0}},
+            "rl": {"type": "math.rate_limiter",
+                   "params": {"rising": 10.0, "falling": -10.0, "Ts": "Ts"}},
+        },
+        "connections": ["u.y -> rl.u"],
+        "solver": {"method": "rk4", "step": 1e-3, "t_end": 0.5},
+    }
+    res = blocksim.run(diagram)
+    t = res.time
+    expected = np.clip(10.0 * (t - 0.1 + 1e-3), 0.0, 3.0) * (t >= 0.1 - 1e-12)
+    np.testing.assert_allclose(res["rl.y"], expected, atol=1e-9)
