@@ -359,8 +359,12 @@ def dead_zone_output(t, x, z, u, p, y):
             y[i] = 0.0 * v
 
 
+def _limit_array(value: float | list[float] | None, fill: float) -> np.ndarray:
+    return np.array([fill]) if value is None else as_array(value)
+
+
 def _ordered(lo_name: str, lo, hi_name: str, hi) -> None:
-    a, b = as_array(lo), as_array(hi)
+    a, b = _limit_array(lo, -np.inf), _limit_array(hi, np.inf)
     if a.shape[0] != b.shape[0] and 1 not in (a.shape[0], b.shape[0]):
         raise ValueError(
             f"{lo_name} has {a.shape[0]} elements and {hi_name} has {b.shape[0]}: give "
@@ -383,7 +387,8 @@ class _Limits(Block):
 
     def _limits(self) -> tuple[np.ndarray, np.ndarray]:
         p = self.params
-        return as_array(getattr(p, self.lo_name)), as_array(getattr(p, self.hi_name))
+        lo, hi = getattr(p, self.lo_name), getattr(p, self.hi_name)
+        return _limit_array(lo, -np.inf), _limit_array(hi, np.inf)
 
     def check_widths(self, widths: dict[str, int]) -> str | None:
         for name, arr in zip((self.lo_name, self.hi_name), self._limits(), strict=True):
@@ -404,12 +409,12 @@ class Saturation(_Limits):
     """Saturation: y = min(max(u, lower), upper), element-wise  [y in u's unit].
 
     ``lower`` and ``upper`` are scalars or one value per element, with lower <= upper;
-    use -inf/+inf-like large values (e.g. 1e300) for a one-sided limit.
+    both must be given, null for no limit on that side (a one-sided limit).
     """
 
     class Params(BlockParams):
-        lower: float | list[float] = Param(description="lower limit (u's unit)")
-        upper: float | list[float] = Param(description="upper limit (u's unit)")
+        lower: float | list[float] | None = Param(description="lower limit (null: none)")
+        upper: float | list[float] | None = Param(description="upper limit (null: none)")
 
         @model_validator(mode="after")
         def _order(self):

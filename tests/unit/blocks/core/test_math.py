@@ -176,6 +176,8 @@ def test_saturation_scalar_and_per_element():
     np.testing.assert_array_equal(outputs(b, [-5.0, 0.5, 7.0]), [-1.0, 0.5, 2.0])
     b = build(m.Saturation, {"u": 2}, lower=[0.0, -10.0], upper=[1.0, 10.0])
     np.testing.assert_array_equal(outputs(b, [3.0, -20.0]), [1.0, -10.0])
+    b = build(m.Saturation, {"u": 3}, lower=None, upper=[1.0, 2.0, 3.0])  # one-sided
+    np.testing.assert_array_equal(outputs(b, [-1e300, 5.0, 2.5]), [-1e300, 2.0, 2.5])
 
 
 def test_saturation_errors():
@@ -185,6 +187,8 @@ def test_saturation_errors():
         m.Saturation.Params(lower=[0.0, 5.0], upper=[1.0, 2.0])
     with pytest.raises(ValidationError, match="same number of elements"):
         m.Saturation.Params(lower=[0.0, 0.0], upper=[1.0, 2.0, 3.0])
+    with pytest.raises(ValidationError, match="upper"):
+        m.Saturation.Params(lower=0.0)  # both sides must be given (null: unlimited)
     b = m.Saturation("s", m.Saturation.Params(lower=[0.0, 0.0], upper=1.0))
     assert "lower has 2 elements but input u has width 3" in b.check_widths({"u": 3, "y": 3})
 
