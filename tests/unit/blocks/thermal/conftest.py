@@ -2,8 +2,28 @@
 
 from __future__ import annotations
 
+import types
+
 import numpy as np
 import pytest
+
+_COMPILED: dict = {}
+
+
+def njit_with_helpers(fn):
+    """numba.njit of a kernel whose module-level blocksim helpers are compiled too."""
+    import numba
+
+    if fn in _COMPILED:
+        return _COMPILED[fn]
+    g = dict(fn.__globals__)
+    for name in fn.__code__.co_names:
+        obj = g.get(name)
+        if isinstance(obj, types.FunctionType) and obj.__module__.startswith("blocksim"):
+            g[name] = njit_with_helpers(obj)
+    clone = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
+    _COMPILED[fn] = numba.njit(clone)
+    return _COMPILED[fn]
 
 
 class KernelRunner:
@@ -66,3 +86,9 @@ def Runner():
 @pytest.fixture(scope="session")
 def integrate_rk4():
     return rk4
+
+
+@pytest.fixture(scope="session")
+def njit_tree():
+    pytest.importorskip("numba")
+    return njit_with_helpers
