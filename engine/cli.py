@@ -11,6 +11,7 @@ import argparse
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -42,10 +43,15 @@ def _progress_bar(enabled: bool):
 
     bar = tqdm(total=1.0, delay=2.0, unit="s sim", bar_format="{l_bar}{bar}| t = {n:.3g}/{total:.3g} s [{elapsed}<{remaining}]")
 
+    last = [0.0]
+
     def update(t: float, t_end: float) -> None:
-        bar.total = t_end
-        bar.n = t
-        bar.refresh()
+        now = time.monotonic()
+        if now - last[0] > 0.2:  # a refresh costs far more than a step
+            last[0] = now
+            bar.total = t_end
+            bar.n = t
+            bar.refresh()
 
     return update, bar.close
 

@@ -20,7 +20,7 @@ Progress = Callable[[int], None]
 
 
 def run_fixed(it: Interpreter, rec: Recorder, method: str, progress: Progress | None = None,
-              progress_every: int = 1000) -> None:
+              progress_every: int = 10) -> None:
     plan = it.plan
     tab = TABLEAUX[method]
     h, n = plan.h, plan.n_steps

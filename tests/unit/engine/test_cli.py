@@ -1,0 +1,92 @@
+"""The command line: run, check, blocks, docs, graph, plot; exit codes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from blocksim.results import read
+
+EXAMPLES = Path(__file__).parents[3] / "diagrams" / "examples"
+MSD = EXAMPLES / "mass_spring_damper.yaml"
+
+
+def test_run_writes_results_and_plot(tmp_path, run_cli):
+    out, fig = tmp_path / "msd.csv", tmp_path / "msd.png"
+    code, stdout, err = run_cli("run", MSD, "-o", out, "--plot", fig, "--t-end", "2")
+    assert code == 0, err
+    assert "results:" in stdout and "plot:" in stdout
+    res = read(out)
+    assert res.time[-1] == 2.0 and "position.y" in res.columns
+    assert fig.stat().st_size > 10_000  # a real PNG with three panels
+
+
+def test_run_set_overrides_a_parameter(tmp_path, run_cli):
+    out = tmp_path / "msd.npz"
+    code, _, err = run_cli("run", MSD, "-o", out, "--t-end", "1", "--set", "x0=2.5")
+    assert code == 0, err
+    assert read(out)["position.y"][0] == 2.5
+
+
+def test_run_other_solver(tmp_path, run_cli):
+    out = tmp_path / "msd.mat"
+    code, _, err = run_cli("run", MSD, "-o", out, "--t-end", "1", "--solver", "LSODA")
+    assert code == 0, err
+    assert read(out).metadata["solver"] == "LSODA"
+
+
+def test_check_summary(run_cli):
+    code, out, _ = run_cli("check", EXAMPLES / "multi_rate.yaml")
+    assert code == 0
+    assert "discrete 6.25e-05 s: pi" in out and "discrete 0.001 s: outer" in out
+    assert "base step 1.5625e-05 s" in out
+    assert "algebraic loops: none" in out
+
+
+def test_blocks_list_and_one(run_cli):
+    code, out, _ = run_cli("blocks")
+    assert code == 0 and "math.gain" in out and "linear.integrator" in out
+    code, out, _ = run_cli("blocks", "linear.first_order")
+    assert code == 0 and "| parameter |" in out and "`tau`" in out and "| s |" in out
+    code, _, err = run_cli("blocks", "linear.frist_order")
+    assert code == 2 and "Did you mean 'linear.first_order'" in err
+
+
+def test_graph_dot(tmp_path, run_cli):
+    out = tmp_path / "g.dot"
+    code, _, err = run_cli("graph", MSD, "-o", out)
+    assert code == 0, err
+    text = out.read_text()
+    assert text.startswith("digraph") and '"velocity" -> "position"' in text
+
+
+def test_plot_command(tmp_path, run_cli):
+    out = tmp_path / "msd.csv"
+    run_cli("run", MSD, "-o", out, "--t-end", "1")
+    fig = tmp_path / "p.png"
+    code, _, err = run_cli("plot", out, "position.y", "-o", fig)
+    assert code == 0, err and fig.exists()
+    code, _, err = run_cli("plot", out, "nothing.y", "-o", fig)
+    assert code == 2 and "cannot plot nothing.y" in err
+
+
+def test_missing_file_is_an_input_error(run_cli):
+    code, _, err = run_cli("run", "no/such/file.yaml")
+    assert code == 2 and "file not found" in err
+
+
+def test_debug_shows_traceback(run_cli):
+    import pytest
+
+    from blocksim import DiagramError
+
+    with pytest.raises(DiagramError):
+        run_cli("--debug", "check", "no/such/file.yaml")
+
+
+def test_results_default_name(tmp_path, run_cli, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, _, _ = run_cli("run", MSD, "--t-end", "0.5")
+    assert code == 0 and (tmp_path / "mass_spring_damper.csv").exists()
+    assert np.isfinite(read(tmp_path / "mass_spring_damper.csv").data).all()
