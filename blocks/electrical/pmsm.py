@@ -174,9 +174,12 @@ class PmsmParams(BlockParams):
     f_base: float | None = Param(
         None, unit="Hz", description="electrical frequency of the iron-loss map", gt=0
     )
-    k_h: float | None = Param(None, unit="W/Hz", description="hysteresis-loss coefficient", ge=0)
+    k_h: float | None = Param(
+        None, description="hysteresis-loss coefficient of eq 2.23 (any unit X/Hz: only the "
+        "ratio k_c/k_h enters)", ge=0
+    )
     k_c: float | None = Param(
-        None, unit="W/Hz^2", description="eddy-current-loss coefficient", ge=0
+        None, description="eddy-current-loss coefficient of eq 2.23 (unit of k_h per Hz)", ge=0
     )
 
     _fe: tuple = PrivateAttr(())
