@@ -38,8 +38,13 @@ class BlockPlan:
     has_derivative: bool
     has_update: bool
 
+    def outputs_due(self, k: int) -> bool:
+        """Does the block compute its outputs at tick k? (Also at k = 0 before a late
+        first hit, so its output starts from its initial state.)"""
+        return k == 0 or self.due(k)
+
     def due(self, k: int) -> bool:
-        """Does the block compute its outputs / update at tick k?"""
+        """Does the block update (and, after its first hit, compute outputs) at tick k?"""
         if self.kind == "discrete":
             return k >= self.offset and (k - self.offset) % self.period == 0
         if self.kind == "constant":

@@ -1,1 +1,615 @@
-"""Control: mtpa."""
+"""Torque → current references: i_d = 0, MTPA, field weakening and MTPV; capability curve.
+
+| port     | dir | width | unit  | depends on (same instant) | meaning                    |
+|----------|-----|-------|-------|---------------------------|----------------------------|
+| T_ref    | in  | 1     | N*m   |                           | torque reference           |
+| w_M      | in  | 1     | rad/s |                           | mechanical rotor speed     |
+| v_dc     | in  | 1     | V     |                           | DC-link voltage            |
+| i_dq_ref | out | 2     | A     | T_ref, w_M, v_dc          | current references [d, q]  |
+
+Block type ``control.torque_to_current``; no state.
+
+Steady-state machine model (amplitude-invariant dq frame, d axis on the magnet flux, see
+``blocksim.blocks.electrical.transforms``; ω_e = p·ω_M)::
+
+    T   = 3/2·p·(ψ_d·i_q − ψ_q·i_d)                      (thesis eq 2.5)
+    v_d = R_s·i_d − ω_e·ψ_q(i_d, i_q)
+    v_q = R_s·i_q + ω_e·ψ_d(i_d, i_q)
+    limits:  |i| = √(i_d² + i_q²) ≤ i_max,   |v| ≤ V_max = margin·v_dc/√3
+
+ψ(i_d, i_q) is any vectorised callable returning (ψ_d, ψ_q): the constant-parameter model
+ψ_d = ψ_f + L_d·i_d, ψ_q = L_q·i_q (Table 2.1), or a ``FluxMap.psi`` of
+``blocksim.blocks.electrical.flux_map`` (the saturating reference map or a user map). The
+map is assumed symmetric in i_q (ψ_d even, ψ_q odd in i_q), so negative torque uses the
+mirrored operating point (i_d, −i_q).
+
+Method (all at build time, in :func:`build_current_tables`; the kernel only interpolates)
+---------------------------------------------------------------------------------------
+1. *Constant-torque curves.* For a torque T ≥ 0 and a given i_d ≤ 0, the q current with
+   T(i_d, i_q) = T is found by a safeguarded secant (Illinois) iteration on [0, 1.5·i_max]
+   (exact in one step for the constant-parameter model, where T is linear in i_q). Along a
+   curve, parameterised by i_d, the **MTPA** point minimises |i| and the **MTPV** point
+   minimises |ψ|; both are located on a grid of i_d and refined by golden-section search.
+   From MTPA towards MTPV |i| grows and |ψ| falls monotonically.
+2. *Flux limit instead of speed.* With R_s neglected the voltage limit is a flux limit
+   |ψ| ≤ ψ_lim = V_max/|ω_e|; the tables are indexed by its inverse u = 1/ψ_lim =
+   |ω_e|/V_max (rad/(V·s) = 1/Wb), so u = 0 is standstill and any (speed, DC voltage)
+   pair maps onto one axis.
+3. *Capability at each u.* T_cap(u) = max T subject to both limits: the MTPA torque at
+   i_max below the corner; above it, either the intersection of the current circle with
+   the flux contour |ψ| = ψ_lim (bisection on the current angle) or — when the MTPV point
+   of that contour lies inside the current circle — the MTPV torque (inverse
+   interpolation of the MTPV locus computed on a fine torque grid).
+4. *Table.* Axes u (n_speed points: 0, then dense around the corner u_c = 1/|ψ_MTPA(i_max)|
+   and geometric up to ``fw_range``·u_c) and the normalised torque τ = T/T_cap(u) ∈ [0, 1]
+   (n_torque points). Each entry is the minimum-current point of torque τ·T_cap(u) that
+   satisfies |ψ| ≤ ψ_lim and |i| ≤ i_max: the MTPA point if its flux fits, otherwise the
+   point of the constant-torque curve between MTPA and min(MTPV, current limit) with
+   |ψ| = ψ_lim (bisection on i_d). Every entry is feasible, so there is no jump at the
+   capability boundary; the row τ = 1 is the capability locus. Tables of i_d, i_q, ψ_d,
+   ψ_q are stored.
+
+Kernel: ω_e = p·ω_M, V_max = margin·v_dc/√3, u = |ω_e|/V_max; T_cmd = min(|T_ref|,
+T_cap(u)); (i_d, i_q, ψ_d, ψ_q) by bilinear interpolation at (u, T_cmd/T_cap(u)); i_q and
+ψ_q take the sign of T_ref. The stator resistance is then accounted for by a fixed-point
+iteration on u: the steady-state voltage |v| of the interpolated point (with R_s, ψ from
+the table) gives u ← u·|v|/V_max, four times (contraction factor ≈ R_s·|i|/V_max, a few
+per cent, so the voltage error is < 1e-5 relative). In the MTPA region this only lowers u
+and leaves the point unchanged. Beyond the last u of the table the last row is used
+(the voltage limit is then violated; make ``fw_range`` cover the speed range).
+
+Modes: ``mtpa`` (field weakening and MTPV above base speed unless
+``field_weakening: false``) and ``id0`` (i_d = 0, i_q from the torque, current limit only —
+no field weakening). The current limit ``i_max`` defaults (when not given) to the MTPA
+current magnitude that produces ``T_rated`` on the block's own machine model: for Table 2.1
+(constant parameters) 190 N·m needs 223.6 A (i_d = −140.2 A, i_q = 174.2 A, current
+angle 128.8°); on the saturating reference map it is about 303 A.
+
+Also here: :func:`capability_curve` (maximum torque and power vs speed for a current limit
+and a DC voltage, the thesis' Fig 3.3), computed independently of the tables by direct
+constrained optimisation, :func:`mtpa_closed_form` and :func:`mtpa_current_for_torque`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal, NamedTuple
+
+import numpy as np
+from blocksim import Block, BlockParams, Param, Port, SampleTime, register
+from blocksim.kernels import interp1, interp2
+from pydantic import model_validator
+
+PsiFunc = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+SQRT3 = math.sqrt(3.0)
+_GOLD = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+# ---------------------------------------------------------------------------------------
+# machine description (build time)
+# ---------------------------------------------------------------------------------------
+def linear_psi(psi_f: float, L_d: float, L_q: float) -> PsiFunc:
+    """Constant-parameter flux linkages ψ_d = ψ_f + L_d·i_d, ψ_q = L_q·i_q (vectorised)."""
+
+    def psi(i_d: np.ndarray, i_q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return psi_f + L_d * np.asarray(i_d, dtype=float), L_q * np.asarray(i_q, dtype=float)
+
+    return psi
+
+
+@dataclass(frozen=True)
+class MachineModel:
+    """What the reference generation needs of a machine: p, R_s and ψ(i_d, i_q).
+
+    Build with :meth:`constant` (Table 2.1-style parameters), :meth:`from_flux_map` or
+    :meth:`from_params` (a mapping with p, R_s, psi_f, L_d, L_q as in
+    ``diagrams/params/machine_ref.yaml``).
+    """
+
+    p: float
+    R_s: float
+    psi: PsiFunc
+    description: str = ""
+
+    @classmethod
+    def constant(cls, p: float, R_s: float, psi_f: float, L_d: float, L_q: float) -> MachineModel:
+        return cls(float(p), float(R_s), linear_psi(psi_f, L_d, L_q),
+                   f"constant parameters psi_f={psi_f:g} Wb, L_d={L_d:g} H, L_q={L_q:g} H")
+
+    @classmethod
+    def from_flux_map(cls, p: float, R_s: float, flux_map: Any) -> MachineModel:
+        return cls(float(p), float(R_s), flux_map.psi,
+                   f"flux map {getattr(flux_map, 'source', '')}")
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> MachineModel:
+        return cls.constant(params["p"], params["R_s"], params["psi_f"], params["L_d"],
+                            params["L_q"])
+
+    def torque(self, i_d: np.ndarray, i_q: np.ndarray) -> np.ndarray:
+        """T = 3/2·p·(ψ_d·i_q − ψ_q·i_d) [N·m] (eq 2.5)."""
+        pd, pq = self.psi(i_d, i_q)
+        return 1.5 * self.p * (pd * i_q - pq * i_d)
+
+    def voltage(self, i_d: np.ndarray, i_q: np.ndarray, w_M: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Steady-state (v_d, v_q) [V] at mechanical speed w_M (rad/s)."""
+        pd, pq = self.psi(i_d, i_q)
+        w_e = self.p * np.asarray(w_M, dtype=float)
+        return self.R_s * i_d - w_e * pq, self.R_s * i_q + w_e * pd
+
+
+def mtpa_closed_form(I: np.ndarray, psi_f: float, L_d: float, L_q: float) -> tuple[np.ndarray, ...]:
+    """MTPA currents (i_d, i_q) of the constant-parameter machine at current magnitude I.
+
+    i_d = (ψ_f − √(ψ_f² + 8·(L_q − L_d)²·I²)) / (4·(L_q − L_d)),  i_q = √(I² − i_d²)
+    (i_d = 0 when L_d = L_q).
+    """
+    I = np.asarray(I, dtype=float)
+    dL = L_q - L_d
+    if abs(dL) < 1e-15:
+        i_d = np.zeros_like(I)
+    else:
+        i_d = (psi_f - np.sqrt(psi_f**2 + 8.0 * dL**2 * I**2)) / (4.0 * dL)
+    return i_d, np.sqrt(np.maximum(I**2 - i_d**2, 0.0))
+
+
+# ---------------------------------------------------------------------------------------
+# vectorised numerical helpers (build time)
+# ---------------------------------------------------------------------------------------
+def _solve_iq(m: MachineModel, i_d: np.ndarray, T: np.ndarray, i_hi: float) -> np.ndarray:
+    """i_q ∈ [0, i_hi] with torque(i_d, i_q) = T ≥ 0 (Illinois method); nan if none."""
+    i_d, T = np.broadcast_arrays(np.asarray(i_d, dtype=float), np.asarray(T, dtype=float))
+    lo = np.zeros(i_d.shape)
+    hi = np.full(i_d.shape, float(i_hi))
+    f_lo = m.torque(i_d, lo) - T
+    f_hi = m.torque(i_d, hi) - T
+    scale = max(float(np.max(np.abs(T), initial=0.0)), 1.0)
+    x = np.where(f_lo >= 0.0, lo, hi)
+    active = (f_lo < 0.0) & (f_hi > 0.0)
+    side = np.zeros(i_d.shape, dtype=np.int8)
+    for _ in range(100):
+        if not np.any(active):
+            break
+        den = f_hi - f_lo
+        xs = np.where(den != 0.0, (lo * f_hi - hi * f_lo) / np.where(den != 0.0, den, 1.0),
+                      0.5 * (lo + hi))
+        xs = np.clip(xs, lo, hi)
+        fx = m.torque(i_d, xs) - T
+        x = np.where(active, xs, x)
+        up = active & (fx > 0.0)  # root in [lo, xs]
+        dn = active & (fx <= 0.0)  # root in [xs, hi]
+        hi = np.where(up, xs, hi)
+        f_hi = np.where(up, fx, f_hi)
+        f_lo = np.where(up & (side == 1), 0.5 * f_lo, f_lo)
+        lo = np.where(dn, xs, lo)
+        f_lo = np.where(dn, fx, f_lo)
+        f_hi = np.where(dn & (side == -1), 0.5 * f_hi, f_hi)
+        side = np.where(up, 1, np.where(dn, -1, side)).astype(np.int8)
+        active &= (np.abs(fx) > 1e-12 * scale) & (hi - lo > 1e-12 * i_hi)
+    x = np.where(f_hi < 0.0, np.nan, x)
+    x = np.where(np.abs(f_hi) == 0.0, hi, x)
+    return x
+
+
+def _curve(m: MachineModel, i_d: np.ndarray, T: np.ndarray, i_hi: float) -> tuple[np.ndarray, ...]:
+    """Point (i_d, i_q) of the constant-torque curve T: i_q, |i|, |ψ|, ψ_d, ψ_q (inf if none)."""
+    i_q = _solve_iq(m, i_d, T, i_hi)
+    ok = np.isfinite(i_q)
+    iq0 = np.where(ok, i_q, 0.0)
+    pd, pq = m.psi(np.broadcast_to(i_d, iq0.shape), iq0)
+    mag_i = np.where(ok, np.hypot(i_d, iq0), np.inf)
+    mag_psi = np.where(ok, np.hypot(pd, pq), np.inf)
+    return i_q, mag_i, mag_psi, pd, pq
+
+
+def _golden_min(f: Callable[[np.ndarray], np.ndarray], a: np.ndarray, b: np.ndarray,
+                iters: int = 60) -> np.ndarray:
+    """Vectorised golden-section minimisation of f on [a, b] (element-wise)."""
+    a = np.array(a, dtype=float)
+    b = np.array(b, dtype=float)
+    c = b - _GOLD * (b - a)
+    d = a + _GOLD * (b - a)
+    fc, fd = f(c), f(d)
+    for _ in range(iters):
+        left = fc < fd  # minimum in [a, d]
+        a = np.where(left, a, c)
+        b = np.where(left, d, b)
+        new = np.where(left, b - _GOLD * (b - a), a + _GOLD * (b - a))
+        fn = f(new)
+        c, d = np.where(left, new, d), np.where(left, c, new)
+        fc, fd = np.where(left, fn, fd), np.where(left, fc, fn)
+    return 0.5 * (a + b)
+
+
+def _bisect(g: Callable[[np.ndarray], np.ndarray], a: np.ndarray, b: np.ndarray,
+            iters: int = 48) -> np.ndarray:
+    """Vectorised bisection for g = 0 with g(a) ≤ 0 ≤ g(b) (a, b in any order)."""
+    a = np.array(a, dtype=float)
+    b = np.array(b, dtype=float)
+    for _ in range(iters):
+        mid = 0.5 * (a + b)
+        neg = g(mid) <= 0.0
+        a = np.where(neg, mid, a)
+        b = np.where(neg, b, mid)
+    return 0.5 * (a + b)
+
+
+def _extremum_on_curves(m: MachineModel, T: np.ndarray, i_hi: float, which: str,
+                        n_grid: int = 121) -> np.ndarray:
+    """i_d of the MTPA (which='i', min |i|) or MTPV (which='psi', min |ψ|) point of each T."""
+    T = np.asarray(T, dtype=float)
+    grid = -i_hi * np.linspace(0.0, 1.0, n_grid) ** 2
+    _, mag_i, mag_psi, _, _ = _curve(m, grid[None, :], T[:, None], i_hi)
+    val = mag_i if which == "i" else mag_psi
+    k = np.argmin(val, axis=1)
+    a = grid[np.minimum(k + 1, n_grid - 1)]
+    b = grid[np.maximum(k - 1, 0)]
+
+    def f(i_d: np.ndarray) -> np.ndarray:
+        _, mi, mp, _, _ = _curve(m, i_d, T, i_hi)
+        return mi if which == "i" else mp
+
+    return _golden_min(f, a, b)
+
+
+def _torque_on_circle(m: MachineModel, I: np.ndarray, gamma: np.ndarray) -> np.ndarray:
+    return m.torque(I * np.cos(gamma), I * np.sin(gamma))
+
+
+def _mtpa_angle(m: MachineModel, I: np.ndarray) -> np.ndarray:
+    """Current angle γ ∈ [π/2, π] (from the d axis) of maximum torque at magnitude I."""
+    I = np.asarray(I, dtype=float)
+    return _golden_min(lambda g: -_torque_on_circle(m, I, g),
+                       np.full(I.shape, 0.5 * math.pi), np.full(I.shape, math.pi), 80)
+
+
+def mtpa_current_for_torque(machine: MachineModel, T: float) -> float:
+    """Current magnitude (A) whose MTPA point produces torque T (N·m)."""
+    if not T > 0:
+        raise ValueError(f"the torque must be positive to derive a current limit, got {T}")
+
+    def g(I: np.ndarray) -> np.ndarray:
+        return _torque_on_circle(machine, I, _mtpa_angle(machine, I)) - T
+
+    hi = 1.0
+    while g(np.array([hi]))[0] < 0.0:
+        hi *= 2.0
+        if hi > 1e7:
+            raise ValueError(f"the machine cannot produce {T} N*m at any current")
+    return float(_bisect(g, np.array([0.0]), np.array([hi]), 80)[0])
+
+
+# ---------------------------------------------------------------------------------------
+# tables
+# ---------------------------------------------------------------------------------------
+class CurrentTables(NamedTuple):
+    """Build-time result: axes, capability and operating points (see module docstring)."""
+
+    u_axis: np.ndarray  # 1/ψ_lim [1/Wb], (n_u,)
+    t_axis: np.ndarray  # normalised torque τ [1], (n_t,)
+    T_cap: np.ndarray  # maximum torque at each u [N·m], (n_u,)
+    i_d: np.ndarray  # [A], (n_u, n_t)
+    i_q: np.ndarray  # [A]
+    psi_d: np.ndarray  # [Wb]
+    psi_q: np.ndarray  # [Wb]
+    i_max: float  # current limit used [A]
+    u_corner: float  # 1/|ψ| at MTPA with i_max [1/Wb]
+
+
+def build_current_tables(machine: MachineModel, i_max: float, mode: str = "mtpa",
+                         field_weakening: bool = True, n_speed: int = 64, n_torque: int = 33,
+                         fw_range: float = 8.0) -> CurrentTables:
+    """Operating-point tables over (u = 1/ψ_lim, τ = T/T_cap(u)); method in the module doc."""
+    m = machine
+    I = float(i_max)
+    i_hi = 1.5 * I
+    t_axis = np.linspace(0.0, 1.0, n_torque)
+    if mode == "id0":
+        T_peak = float(m.torque(np.array(0.0), np.array(I)))
+        i_q = _solve_iq(m, np.zeros(n_torque), t_axis * T_peak, i_hi)
+        i_d = np.zeros(n_torque)
+    else:
+        g_m = float(_mtpa_angle(m, np.array([I]))[0])
+        T_peak = float(_torque_on_circle(m, np.array(I), np.array(g_m)))
+        T_row = t_axis * T_peak
+        i_d = _extremum_on_curves(m, T_row, i_hi, "i")
+        i_q = _solve_iq(m, i_d, T_row, i_hi)
+        i_d[-1], i_q[-1] = I * math.cos(g_m), I * math.sin(g_m)
+    pd, pq = m.psi(i_d, i_q)
+    psi_c = float(np.hypot(pd[-1], pq[-1]))
+    u_c = 1.0 / psi_c
+    if mode == "id0" or not field_weakening:
+        rows = lambda a: np.vstack([a, a])  # noqa: E731
+        return CurrentTables(np.array([0.0, u_c]), t_axis, np.array([T_peak, T_peak]),
+                             rows(i_d), rows(i_q), rows(pd), rows(pq), I, u_c)
+
+    # --- MTPV locus on a torque grid, and the limits of field weakening ---------------
+    T_grid = np.linspace(0.0, T_peak, 201)
+    id_mtpa_g = _extremum_on_curves(m, T_grid, i_hi, "i")
+    id_mtpv_g = _extremum_on_curves(m, T_grid, i_hi, "psi")
+    _, ai_v, ap_v, _, _ = _curve(m, id_mtpv_g, T_grid, i_hi)
+    inside = ai_v <= I
+    # flux at the far end of the current circle (γ = π): lowest flux on the circle
+    pd_pi, pq_pi = m.psi(np.array(-I), np.array(0.0))
+    psi_circle_min = float(np.hypot(pd_pi, pq_pi))
+    if inside[0]:
+        k_last = int(np.argmin(inside)) - 1 if not inside.all() else len(T_grid) - 1
+        psi_vc = float(ap_v[k_last])  # MTPV locus meets the current circle
+        psi_floor = float(ap_v[0])  # zero-torque point: lowest reachable flux
+    else:
+        k_last, psi_vc, psi_floor = -1, -np.inf, psi_circle_min
+    u_max = fw_range * u_c
+    if psi_floor > 0:
+        u_max = min(u_max, 0.999 / psi_floor)
+    s = np.concatenate([[0.0], np.linspace(0.5, 1.0, 6)])
+    rest = np.geomspace(1.0, u_max / u_c, n_speed - len(s) + 1)[1:]
+    u_axis = np.concatenate([s, rest]) * u_c
+    psi_lim = np.where(u_axis > 0, 1.0 / np.maximum(u_axis, 1e-300), np.inf)
+
+    # --- capability T_cap(u) ----------------------------------------------------------
+    def flux_on_circle(gam: np.ndarray) -> np.ndarray:
+        a, b = m.psi(I * np.cos(gam), I * np.sin(gam))
+        return np.hypot(a, b)
+
+    fw = psi_lim < psi_c
+    g_cross = _bisect(lambda g: psi_lim - flux_on_circle(g), np.full(u_axis.shape, g_m),
+                      np.full(u_axis.shape, math.pi))
+    T_a = np.where(fw, _torque_on_circle(m, I, g_cross), T_peak)
+    T_a = np.where(psi_lim < psi_circle_min, -np.inf, T_a)
+    if k_last >= 0:
+        T_b = np.interp(psi_lim, ap_v[: k_last + 1], T_grid[: k_last + 1])
+        T_cap = np.where(psi_lim <= psi_vc, T_b, T_a)
+    else:
+        T_cap = T_a
+    T_cap = np.maximum(T_cap, 0.0)
+
+    # --- operating points -------------------------------------------------------------
+    T_e = (T_cap[:, None] * t_axis[None, :]).ravel()
+    plim = np.repeat(psi_lim, n_torque)
+    idm = np.interp(T_e, T_grid, id_mtpa_g)
+    idv = np.interp(T_e, T_grid, id_mtpv_g)
+    _, ai_m, ap_m, _, _ = _curve(m, idm, T_e, i_hi)
+    _, ai_vv, _, _, _ = _curve(m, idv, T_e, i_hi)
+    # end of the usable curve: MTPV or the current limit, whichever comes first
+    lim_i = ai_vv > I
+    id_i = _bisect(lambda x: _curve(m, x, T_e, i_hi)[1] - I, idm, idv)
+    id_end = np.where(lim_i, id_i, idv)
+    id_fw = _bisect(lambda x: plim - _curve(m, x, T_e, i_hi)[2], idm, id_end)
+    in_mtpa = ap_m <= plim
+    i_d = np.where(in_mtpa, idm, id_fw)
+    if np.any(in_mtpa):  # exact MTPA where it is used as such (idm is interpolated)
+        i_d[in_mtpa] = _extremum_on_curves(m, T_e[in_mtpa], i_hi, "i")
+    i_q = _solve_iq(m, i_d, T_e, i_hi)
+    pd, pq = m.psi(i_d, i_q)
+    shape = (len(u_axis), n_torque)
+    return CurrentTables(u_axis, t_axis, T_cap, i_d.reshape(shape), i_q.reshape(shape),
+                         pd.reshape(shape), pq.reshape(shape), I, u_c)
+
+
+# ---------------------------------------------------------------------------------------
+# capability curve (independent of the tables)
+# ---------------------------------------------------------------------------------------
+def capability_curve(machine: MachineModel | Mapping[str, Any], i_max: float, v_dc: float,
+                     speeds: np.ndarray, margin: float = 1.0,
+                     n_grid: int = 241) -> tuple[np.ndarray, np.ndarray]:
+    """Maximum motoring torque (N·m) and power (W) at mechanical speeds ``speeds`` (rad/s).
+
+    Steady state with R_s: max T(i) subject to |i| ≤ i_max and |v(i, ω)| ≤ margin·v_dc/√3.
+    Solved by a polar grid search over the whole current disk followed by SLSQP refinement
+    from the best grid point; independent of :func:`build_current_tables`. A speed at which
+    no current satisfies the voltage limit gives nan. ``machine`` may be a
+    :class:`MachineModel` or a mapping with p, R_s, psi_f, L_d, L_q.
+    """
+    from scipy.optimize import minimize
+
+    m = machine if isinstance(machine, MachineModel) else MachineModel.from_params(machine)
+    V = margin * v_dc / SQRT3
+    speeds = np.abs(np.atleast_1d(np.asarray(speeds, dtype=float)))
+    r = np.linspace(0.0, i_max, n_grid)
+    g = np.linspace(0.0, math.pi, 2 * n_grid)
+    Rg, Gg = np.meshgrid(r, g, indexing="ij")
+    idg, iqg = Rg * np.cos(Gg), Rg * np.sin(Gg)
+    pdg, pqg = m.psi(idg, iqg)
+    Tg = 1.5 * m.p * (pdg * iqg - pqg * idg)
+    T_out = np.full(speeds.shape, np.nan)
+
+    def scal(x: np.ndarray) -> tuple[float, float]:
+        a, b = m.psi(np.array([x[0]]), np.array([x[1]]))
+        return float(a[0]), float(b[0])
+
+    for k, w in enumerate(speeds):
+        we = m.p * w
+        vg = np.hypot(m.R_s * idg - we * pqg, m.R_s * iqg + we * pdg)
+        ok = vg <= V
+        if not ok.any():
+            continue
+        j = np.argmax(np.where(ok, Tg, -np.inf))
+        x0 = np.array([idg.flat[j], iqg.flat[j]])
+
+        t_scale = max(abs(float(Tg.flat[j])), 1.0)
+
+        def neg_t(x: np.ndarray, t_scale: float = t_scale) -> float:
+            a, b = scal(x)
+            return -1.5 * m.p * (a * x[1] - b * x[0]) / t_scale
+
+        def c_volt(x: np.ndarray, we: float = we) -> float:
+            a, b = scal(x)
+            return 1.0 - (np.hypot(m.R_s * x[0] - we * b, m.R_s * x[1] + we * a) / V) ** 2
+
+        cons = [{"type": "ineq", "fun": lambda x: 1.0 - (x[0] ** 2 + x[1] ** 2) / i_max**2},
+                {"type": "ineq", "fun": c_volt}]
+        res = minimize(neg_t, x0, method="SLSQP", constraints=cons,
+                       options={"ftol": 1e-12, "maxiter": 200})
+        best = float(Tg.flat[j])
+        if res.success and c_volt(res.x) > -1e-9 and np.hypot(*res.x) <= i_max * (1 + 1e-9):
+            best = max(best, float(m.torque(np.array(res.x[0]), np.array(res.x[1]))))
+        T_out[k] = best
+    return T_out, T_out * speeds
+
+
+# ---------------------------------------------------------------------------------------
+# block
+# ---------------------------------------------------------------------------------------
+class TorqueToCurrentRecord(NamedTuple):
+    p: float  # pole pairs
+    R_s: float  # ohm
+    v_factor: float  # margin/√3
+    field_weakening: int  # 1: iterate u with the voltage limit
+    n_iter: int  # resistance iterations
+    u_axis: np.ndarray  # 1/Wb
+    t_axis: np.ndarray  # 1
+    T_cap: np.ndarray  # N·m
+    id_tab: np.ndarray  # A
+    iq_tab: np.ndarray  # A
+    psid_tab: np.ndarray  # Wb
+    psiq_tab: np.ndarray  # Wb
+
+
+def torque_to_current_output(t, x, z, u, p, y):
+    T_ref = u[0]
+    w_e = p.p * u[1]
+    V = p.v_factor * u[2]
+    sgn = 1.0 if T_ref >= 0.0 else -1.0
+    T_abs = abs(T_ref)
+    n = p.u_axis.shape[0]
+    s = 0.0
+    if p.field_weakening == 1:
+        s = abs(w_e) / V if V > 0.0 else p.u_axis[n - 1]
+    i_d = 0.0
+    i_q = 0.0
+    for k in range(p.n_iter + 1):
+        T_cap = interp1(p.u_axis, p.T_cap, s)
+        tau = 0.0
+        if T_cap > 0.0:
+            tau = min(T_abs / T_cap, 1.0)
+        i_d = interp2(p.u_axis, p.t_axis, p.id_tab, s, tau)
+        i_q = sgn * interp2(p.u_axis, p.t_axis, p.iq_tab, s, tau)
+        if p.field_weakening == 0 or k == p.n_iter or s <= 0.0 or V <= 0.0:
+            break
+        psi_d = interp2(p.u_axis, p.t_axis, p.psid_tab, s, tau)
+        psi_q = sgn * interp2(p.u_axis, p.t_axis, p.psiq_tab, s, tau)
+        v_d = p.R_s * i_d - w_e * psi_q
+        v_q = p.R_s * i_q + w_e * psi_d
+        s = s * math.sqrt(v_d * v_d + v_q * v_q) / V
+    y[0] = i_d
+    y[1] = i_q
+
+
+_TABLE_CACHE: dict[str, tuple[CurrentTables, MachineModel]] = {}
+
+
+@register("control.torque_to_current")
+class TorqueToCurrent(Block):
+    """Current references from a torque reference: i_d = 0 or MTPA + field weakening/MTPV.
+
+    i_dq_ref = table(|ω_e|/V_max, T_ref/T_cap) (see the module docstring for the build-time
+    method), with ω_e = p·ω_M, V_max = margin·v_dc/√3 and |i| ≤ i_max [A; N·m, rad/s, V].
+    The torque is limited to the capability T_cap at the present speed and DC voltage.
+    Sign convention: positive T_ref is motoring torque in the positive direction; negative
+    torque mirrors i_q. Machine model: constant parameters (psi_f, L_d, L_q) or a flux map
+    (``flux_map`` file or ``reference_flux_map: true``). Sources: thesis §2.3 (MTPA,
+    i_d = 0), eq 2.5; field weakening/MTPV as the constrained minimum-current problem
+    (e.g. Morimoto et al., IEEE TIA 26(5), 1990).
+    """
+
+    class Params(BlockParams):
+        mode: Literal["mtpa", "id0"] = Param("mtpa", description="mtpa (with field weakening "
+                                             "unless disabled) or id0 (i_d = 0)")
+        field_weakening: bool = Param(True, description="field weakening and MTPV above base "
+                                      "speed (mode mtpa)")
+        p: int = Param(unit="1", description="pole pairs", gt=0)
+        R_s: float = Param(unit="ohm", description="stator resistance", ge=0)
+        psi_f: float | None = Param(None, unit="Wb", description="magnet flux linkage "
+                                    "(constant-parameter model)")
+        L_d: float | None = Param(None, unit="H", description="d-axis inductance "
+                                  "(constant-parameter model)")
+        L_q: float | None = Param(None, unit="H", description="q-axis inductance "
+                                  "(constant-parameter model)")
+        flux_map: Path | None = Param(None, description="flux-map file (CSV/NPZ/MAT) instead "
+                                      "of the constant parameters")
+        reference_flux_map: bool = Param(False, description="use the shipped saturating "
+                                         "reference map instead of the constant parameters")
+        i_max: float | None = Param(None, unit="A", description="current limit (magnitude); "
+                                    "default: MTPA current of T_rated", gt=0)
+        T_rated: float | None = Param(None, unit="N*m", description="torque whose MTPA current "
+                                      "is the default i_max", gt=0)
+        voltage_margin: float = Param(0.95, unit="1", description="fraction of v_dc/√3 used "
+                                      "for the references (headroom for the current loop)",
+                                      gt=0, le=1.0)
+        Ts: float | None = Param(None, unit="s", description="sample time (none: inherited)",
+                                 gt=0)
+        n_speed: int = Param(64, description="points of the speed (1/ψ_lim) axis", ge=12)
+        n_torque: int = Param(33, description="points of the normalised torque axis", ge=3)
+        fw_range: float = Param(8.0, unit="1", description="table covers up to fw_range "
+                                "times the corner speed", gt=1)
+
+        @model_validator(mode="after")
+        def _check(self) -> TorqueToCurrent.Params:
+            use_map = self.flux_map is not None or self.reference_flux_map
+            if self.flux_map is not None and self.reference_flux_map:
+                raise ValueError("give either flux_map or reference_flux_map: true, not both")
+            if not use_map:
+                missing = [n for n in ("psi_f", "L_d", "L_q") if getattr(self, n) is None]
+                if missing:
+                    raise ValueError(
+                        f"the constant-parameter model needs {', '.join(missing)}; give them "
+                        "or name a flux map (flux_map: file, or reference_flux_map: true)")
+                bad = [n for n in ("psi_f", "L_d", "L_q") if getattr(self, n) <= 0]
+                if bad:
+                    raise ValueError(f"{', '.join(bad)} must be positive (got "
+                                     + ", ".join(f"{n}={getattr(self, n)}" for n in bad) + ")")
+            if self.i_max is None and self.T_rated is None:
+                raise ValueError("give the current limit i_max (A) or T_rated (N*m), from "
+                                 "which i_max is derived as the MTPA current of that torque")
+            return self
+
+    inputs = (
+        Port("T_ref", 1, "N*m", "torque reference"),
+        Port("w_M", 1, "rad/s", "mechanical rotor speed"),
+        Port("v_dc", 1, "V", "DC-link voltage"),
+    )
+    outputs = (Port("i_dq_ref", 2, "A", "current references [i_d, i_q]"),)
+    feedthrough = {"i_dq_ref": ("T_ref", "w_M", "v_dc")}
+
+    output = staticmethod(torque_to_current_output)
+
+    def sample_time(self) -> SampleTime:
+        if self.params.Ts is not None:
+            return SampleTime.discrete(self.params.Ts)
+        return SampleTime.inherited()
+
+    def machine(self) -> MachineModel:
+        """The machine model the tables are computed from."""
+        q = self.params
+        if q.reference_flux_map or q.flux_map is not None:
+            from blocksim.blocks.electrical import flux_map as fm
+
+            fmap = fm.reference_flux_map() if q.reference_flux_map else fm.load_flux_map(
+                q.flux_map)
+            return MachineModel.from_flux_map(q.p, q.R_s, fmap)
+        return MachineModel.constant(q.p, q.R_s, q.psi_f, q.L_d, q.L_q)
+
+    def tables(self) -> CurrentTables:
+        """Build-time tables (cached per parameter set)."""
+        q = self.params
+        key = q.model_dump_json()
+        if key not in _TABLE_CACHE:
+            m = self.machine()
+            i_max = q.i_max if q.i_max is not None else mtpa_current_for_torque(m, q.T_rated)
+            tab = build_current_tables(m, i_max, q.mode, q.field_weakening, q.n_speed,
+                                       q.n_torque, q.fw_range)
+            _TABLE_CACHE[key] = (tab, m)
+        return _TABLE_CACHE[key][0]
+
+    def record(self) -> TorqueToCurrentRecord:
+        q = self.params
+        tab = self.tables()
+        fw = 1 if (q.mode == "mtpa" and q.field_weakening) else 0
+        return TorqueToCurrentRecord(
+            p=float(q.p), R_s=float(q.R_s), v_factor=q.voltage_margin / SQRT3,
+            field_weakening=fw, n_iter=4, u_axis=tab.u_axis, t_axis=tab.t_axis,
+            T_cap=tab.T_cap, id_tab=tab.i_d, iq_tab=tab.i_q, psid_tab=tab.psi_d,
+            psiq_tab=tab.psi_q)

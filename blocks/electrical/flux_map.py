@@ -196,7 +196,7 @@ def _axis_through(lo: float, hi: float, n: int, through: float | None) -> np.nda
     return through + h * np.arange(k0, k1 + 1)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class InverseFluxMap:
     """Current map i(ψ) on a regular ψ grid: ``i_d[k, l] = i_d(psi_d[k], psi_q[l])``."""
 
@@ -214,7 +214,7 @@ class InverseFluxMap:
         )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FluxMap:
     """ψ_d(i_d, i_q), ψ_q(i_d, i_q) on a rectangular current grid (see module docstring)."""
 

@@ -55,6 +55,16 @@ continuous-time block whose output is discontinuous in t: use a fixed step of at
 resolved to one step and the mean voltage over a carrier period is off by up to
 v_dc·h·f_sw per edge. It has no dead time in the voltage (only in the losses).
 
+Step-averaged switching (``pwm_window = h``, the fixed solver step): the block outputs the
+switch functions averaged over [t − h/2, t + h/2], s̄_k = (F_k(t + h/2) − F_k(t − h/2))/h
+with the closed-form cumulative on-time F_k of the centred pulses (duty held at its value
+at t). The windows around the grid points t_k, and those around the midpoints
+t_k + h/2, each tile the time axis, so the Euler, Heun and RK4 quadrature weights
+(1/6, 4/6, 1/6 for RK4) integrate the switched voltage exactly: the volt-seconds per step
+are those of the ideal PWM, whatever the alignment of the step grid with the carrier, and
+the ripple is kept (smoothed on the scale h). The output is then between switch states
+in a step that contains an edge.
+
 Sources: thesis §2.2 (Fig 2.5, Table 2.2, eq 2.14); Holmes & Lipo, "Pulse Width Modulation
 for Power Converters", Wiley 2003, §6 (min-max injection = SVPWM).
 """
@@ -79,6 +89,7 @@ class InverterRecord(NamedTuple):
     t_j_input: int  # 1: T_j from the input port
     T_j: float  # degC, fixed junction temperature when t_j_input == 0
     f_sw: float  # Hz
+    window: float  # s, averaging window of the switch functions (0: instantaneous)
 
 
 def limit_reference(va: float, vb: float, v_dc: float, hexagon: int):
@@ -122,6 +133,22 @@ def carrier(t: float, f_sw: float) -> float:
     return abs(2.0 * (x - math.floor(x)) - 1.0)
 
 
+def on_time(tau: float, d: float, f_sw: float) -> float:
+    """∫_0^tau [d > c(σ)] dσ: cumulative on-time of a leg with duty d (centred pulses)."""
+    T = 1.0 / f_sw
+    n = math.floor(tau * f_sw)
+    r = tau - n * T
+    return n * d * T + min(max(r - 0.5 * (1.0 - d) * T, 0.0), d * T)
+
+
+def switch_function(t: float, d: float, f_sw: float, window: float) -> float:
+    """Switch state s = [d > c(t)], or its mean over [t − w/2, t + w/2] when w > 0."""
+    if window > 0.0:
+        w2 = 0.5 * window
+        return (on_time(t + w2, d, f_sw) - on_time(t - w2, d, f_sw)) / window
+    return 1.0 if d > carrier(t, f_sw) else 0.0
+
+
 def inverter_losses(
     da: float, db: float, dc: float, ia_: float, ib_: float, v_dc: float, T_j: float, dev
 ):
@@ -157,10 +184,9 @@ def svpwm_output(t, x, z, u, p, y):
     T_j = u[5] if p.t_j_input == 1 else p.T_j
     ra, rb = limit_reference(u[0], u[1], v_dc, p.hexagon)
     da, db, dc = duties(ra, rb, v_dc)
-    c = carrier(t, p.f_sw)
-    sa = 1.0 if da > c else 0.0
-    sb = 1.0 if db > c else 0.0
-    sc = 1.0 if dc > c else 0.0
+    sa = switch_function(t, da, p.f_sw, p.window)
+    sb = switch_function(t, db, p.f_sw, p.window)
+    sc = switch_function(t, dc, p.f_sw, p.window)
     if v_dc <= V_DC_MIN:
         sa = 0.0
         sb = 0.0
@@ -210,6 +236,16 @@ class InverterParams(BlockParams):
     T_j: float = Param(25.0, unit="degC", description="junction temperature if T_j_input is false")
 
 
+class SVPWMParams(InverterParams):
+    pwm_window: float = Param(
+        0.0,
+        unit="s",
+        description="0: ideal switch states; set to the fixed solver step h to output the "
+        "switch functions averaged over [t - h/2, t + h/2] (volt-seconds exact per step)",
+        ge=0,
+    )
+
+
 _INPUTS = (
     Port("v_ab_ref", 2, "V", "αβ voltage reference"),
     Port("v_dc", 1, "V", "DC-link voltage at the inverter terminals"),
@@ -251,6 +287,7 @@ class _InverterBase(Block):
             t_j_input=1 if pr.T_j_input else 0,
             T_j=float(pr.T_j),
             f_sw=float(pr.f_sw),
+            window=float(getattr(pr, "pwm_window", 0.0)),
         )
 
 
@@ -279,8 +316,10 @@ class InverterSVPWM(_InverterBase):
     s_k = [d_k > c(t)],  c(t) = |2·frac(t·f_sw) − 1|,  d_k from min-max injection
     v_kN = v_dc·(s_k − Σs/3),  v_α = v_aN,  v_β = (v_bN − v_cN)/√3               [V]
     i_dc = Σ s_k i_k + P_loss/v_dc   (so v_dc·i_dc = P_ac + P_loss exactly)       [A]
-    Needs a fixed step ≤ 1/(50·f_sw). See the module docstring.
+    Needs a fixed step ≤ 1/(50·f_sw), or ``pwm_window`` = step. See the module docstring.
     """
+
+    Params = SVPWMParams
 
     output = staticmethod(svpwm_output)
 

@@ -62,7 +62,7 @@ class Interpreter:
         calls = self._major if major else self._minor
         sig = self.sig
         for c in calls:
-            if major and not c.bp.due(k):
+            if major and not c.bp.outputs_due(k):
                 continue
             np.take(sig, c.idx, out=c.u)
             try:

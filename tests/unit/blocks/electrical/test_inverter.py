@@ -223,6 +223,38 @@ def test_switching_model_shows_ripple_at_f_sw(rl_runs):
     assert rms == pytest.approx(np.sqrt(np.mean(vs**2)), rel=0.05)
 
 
+def test_window_average_of_switch_function():
+    rng = np.random.default_rng(11)
+    T = 1 / F_SW
+    for _ in range(30):
+        t, d, w = rng.uniform(0, 5 * T), rng.uniform(0, 1), rng.uniform(0.01, 1.5) * T
+        tau = t - w / 2 + (np.arange(20000) + 0.5) * w / 20000
+        dense = np.mean([inv.switch_function(x, d, F_SW, 0.0) for x in tau])
+        assert inv.switch_function(t, d, F_SW, w) == pytest.approx(dense, abs=2e-4)
+    # a full carrier period as window gives the duty itself
+    assert inv.switch_function(0.3 * T, 0.37, F_SW, T) == pytest.approx(0.37, rel=1e-12)
+
+
+def test_step_averaged_switching_at_a_coarse_step(avg, rl_runs):
+    """pwm_window = h keeps the volt-seconds exact: 20 steps per carrier period suffice."""
+    n = 20
+    p = make(inv.InverterSVPWM, pwm_window=1 / (F_SW * n)).record()
+    t, i, y = _rl_run(inv.svpwm_output, p, f_e=320.0, V=180.0, R=0.3, L=0.3e-3,
+                      steps_per_carrier=n, n_periods=3)
+    ta, ia, ya = _rl_run(inv.average_output, avg, f_e=320.0, V=180.0, R=0.3, L=0.3e-3,
+                         steps_per_carrier=n, n_periods=3)
+    last = slice(2 * len(t) // 3, None)
+    w = 2 * np.pi * 320.0
+    fs = 2 * np.mean(i[last, 0] * np.exp(-1j * w * t[last]))
+    fa = 2 * np.mean(ia[last, 0] * np.exp(-1j * w * t[last]))
+    assert abs(fs - fa) / abs(fa) < 1e-3  # measured 1.1e-4 (ideal switching at 20 steps: 1.5e-2)
+    assert y[last, 2].mean() == pytest.approx(ya[last, 2].mean(), rel=1e-3)  # measured 8e-5
+    # the ripple survives: its RMS is that of the fine-step ideal run within 5 %
+    (_, ia100, _), (_, isw100, _) = rl_runs
+    rms100 = np.std(isw100[:, 0] - ia100[:, 0])
+    assert np.std(i[last, 0] - ia[last, 0]) == pytest.approx(rms100, rel=0.05)
+
+
 # --- numba --------------------------------------------------------------------------------
 def njit_tree(fn, _done=None):
     """numba.njit of ``fn`` with every plain module-level function it calls compiled too."""
@@ -245,9 +277,11 @@ def test_numba_compiled_equals_python():
     ks = njit_tree(inv.svpwm_output, done)
     rng = np.random.default_rng(7)
     for kw in ({}, {"T_j_input": True, "limit": "hexagon", "sync_rect": False}):
-        for cls, kp, kc in ((inv.InverterAverage, inv.average_output, ka),
-                            (inv.InverterSVPWM, inv.svpwm_output, ks)):
-            p = make(cls, **kw).record()
+        for cls, kp, kc, extra in ((inv.InverterAverage, inv.average_output, ka, {}),
+                                   (inv.InverterSVPWM, inv.svpwm_output, ks, {}),
+                                   (inv.InverterSVPWM, inv.svpwm_output, ks,
+                                    {"pwm_window": 1e-6})):
+            p = make(cls, **(kw | extra)).record()
             for _ in range(20):
                 T_j = 80.0 if kw else None
                 args = (rng.uniform(0, 1e-3), rng.uniform(-250, 250, 2), V_DC,

@@ -221,3 +221,49 @@ def test_numba_kernels_equal_python(Runner, lptn_compiled):
             py.update(P)
             nb.update(P)
         np.testing.assert_array_equal(nb.z, py.z)
+
+
+DIAGRAM = """
+blocksim: 1
+parameters: {P_w: 14.0}
+blocks:
+  heat: {type: sources.constant, params: {value: P_w}}
+  net:
+    type: thermal.lptn
+    params:
+      nodes:
+        - {name: winding, C: 100.0}
+        - {name: core, C: 200.0}
+        - {name: coolant, T: 20.0}
+      edges:
+        - {a: winding, b: core, R: 0.5}
+        - {a: core, b: coolant, R: 0.12}
+      heat_inputs: winding
+connections: [heat.y -> net.P]
+solver: {method: RK45, t_end: 400.0, rtol: 1.0e-10, atol: 1.0e-10}
+log: {interval: 10.0, signals: [net.T]}
+"""
+
+
+@pytest.mark.parametrize("form", ["continuous", "discrete"])
+def test_yaml_network_through_the_engine_matches_the_exact_solution(tmp_path, form):
+    import blocksim
+
+    text = DIAGRAM
+    if form == "discrete":
+        text = text.replace("heat_inputs: winding", "heat_inputs: winding\n      Ts: 10.0")
+        text = text.replace("method: RK45, t_end: 400.0, rtol: 1.0e-10, atol: 1.0e-10",
+                            "method: rk4, step: 10.0, t_end: 400.0")
+    path = tmp_path / "net.yaml"
+    path.write_text(text)
+    res = blocksim.run(path)
+    net = build_network([{"name": "w", "C": 100.0}, {"name": "c", "C": 200.0},
+                         {"name": "f", "T": 20.0}],
+                        [{"a": "w", "b": "c", "R": 0.5}, {"a": "c", "b": "f", "R": 0.12}], ["w"])
+    lam, V = np.linalg.eig(net.A)
+    T_ss = net.steady_state([14.0])
+    c = np.linalg.solve(V, np.full(2, 20.0) - T_ss)
+    exact = T_ss + (V @ (c[:, None] * np.exp(lam[:, None] * res.time[None, :]))).real.T
+    tol = 1e-6 if form == "continuous" else 1e-10
+    np.testing.assert_allclose(res["net.T"], exact, atol=tol)
+    assert res["net.T"][-1, 0] > 25.0
