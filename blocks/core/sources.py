@@ -87,18 +87,22 @@ class _TimeSource(Block):
 
 # --- step ------------------------------------------------------------------------------
 class StepRecord(NamedTuple):
-    t_step: float
+    t_on: float  # t_step less a rounding allowance of 1e-12·max(1, |t_step|) s
     initial: float
     final: float
 
 
 def step_output(t, x, z, u, p, y):
-    y[0] = p.final if t >= p.t_step else p.initial
+    y[0] = p.final if t >= p.t_on else p.initial
 
 
 @register("sources.step")
 class Step(_TimeSource):
-    """Step: y = initial for t < t_step, y = final for t >= t_step  [any unit]."""
+    """Step: y = initial for t < t_step, y = final for t >= t_step  [any unit].
+
+    A time within 1e-12·max(1, |t_step|) s before t_step counts as t_step, so that a
+    fixed-step run (t = k·h, rounded) switches at the intended tick.
+    """
 
     class Params(BlockParams):
         t_step: float = Param(1.0, unit="s", description="time of the step")
@@ -109,7 +113,8 @@ class Step(_TimeSource):
 
     def record(self) -> StepRecord:
         p = self.params
-        return StepRecord(float(p.t_step), float(p.initial), float(p.final))
+        t_on = p.t_step - 1e-12 * max(1.0, abs(p.t_step))
+        return StepRecord(float(t_on), float(p.initial), float(p.final))
 
 
 # --- ramp ------------------------------------------------------------------------------
@@ -187,7 +192,7 @@ PULSE_EDGE_TOL = 1e-9  # fraction of a period within which t counts as on an edg
 
 
 def pulse_output(t, x, z, u, p, y):
-    if t < p.delay:
+    if t - p.delay < -PULSE_EDGE_TOL * p.period:
         y[0] = 0.0
         return
     c = (t - p.delay) / p.period  # periods since the first pulse

@@ -88,6 +88,16 @@ def test_step():
     np.testing.assert_array_equal(at(blk, [0.0, 0.4999, 0.5, 2.0])[:, 0], [-1, -1, 3, 3])
 
 
+def test_step_at_a_tick_despite_rounding():
+    """h = 0.3: 3·h = 0.8999999999999999 < 0.9, yet the step at 0.9 s shows at k = 3."""
+    h = 0.3
+    assert 3 * h < 0.9
+    blk = build(s.Step, t_step=0.9)
+    np.testing.assert_array_equal(at(blk, [2 * h, 3 * h])[:, 0], [0.0, 1.0])
+    blk = build(s.Pulse, period=1.0, duty=0.5, delay=0.9)
+    np.testing.assert_array_equal(at(blk, [2 * h, 3 * h, 4 * h])[:, 0], [0.0, 1.0, 1.0])
+
+
 def test_ramp():
     blk = build(s.Ramp, slope=2.0, t_start=1.0, initial=0.5)
     t = np.array([0.0, 1.0, 1.25, 3.0])
