@@ -359,15 +359,13 @@ def ss_derivative(t, x, z, u, p, dx):
 Matrix = float | list[float] | list[list[float]]
 
 
-def _matrix(name: str, value: Matrix, vector_as: str) -> np.ndarray:
+def _matrix(value: Matrix, vector_as: str) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if arr.ndim == 0:
         return arr.reshape(1, 1)
     if arr.ndim == 1:
         return arr.reshape(-1, 1) if vector_as == "column" else arr.reshape(1, -1)
-    if arr.ndim != 2:
-        raise ValueError(f"{name} must be a matrix (list of rows), got {arr.ndim} dimensions")
-    return arr
+    return arr  # pydantic already rejected deeper nesting
 
 
 @register("linear.state_space")
@@ -391,20 +389,20 @@ class StateSpace(Block):
 
         @model_validator(mode="after")
         def _shapes(self):
-            A = _matrix("A", self.A, "row")
+            A = _matrix(self.A, "row")
             n = A.shape[0]
             if A.shape != (n, n) or n == 0:
                 raise ValueError(
                     f"A must be square (n×n, n ≥ 1), got shape {A.shape}; for a pure gain "
                     "use math.gain"
                 )
-            B = _matrix("B", self.B, "column")
+            B = _matrix(self.B, "column")
             if B.shape[0] != n:
                 raise ValueError(
                     f"B must have shape ({n}, m), one row per state (A is {n}×{n}), got {B.shape}"
                 )
             m = B.shape[1]
-            C = _matrix("C", self.C, "row")
+            C = _matrix(self.C, "row")
             if C.shape[1] != n:
                 raise ValueError(
                     f"C must have shape (p, {n}), one column per state (A is {n}×{n}), "

@@ -289,7 +289,7 @@ I2 = [[1, 0], [0, 1]]
         (TransferFunction, dict(num=[], den=[1.0, 1.0]), "num is empty"),
         (TransferFunction, dict(num=[1.0], den=[]), "den is empty"),
         (StateSpace, dict(A=[[1, 2]], B=[1], C=[1]), "A must be square"),
-        (StateSpace, dict(A=[[[1.0]]], B=[1], C=[1]), "A must be a matrix"),
+        (StateSpace, dict(A=[[[1.0]]], B=[1], C=[1]), "A.list[list[float]]"),
         (StateSpace, dict(A=I2, B=[[1], [2], [3]], C=[1, 0]), "B must have shape (2, m)"),
         (StateSpace, dict(A=I2, B=[1, 2], C=[[1, 0, 0]]), "C must have shape (p, 2)"),
         (StateSpace, dict(A=I2, B=[1, 2], C=[1, 0], D=[[1, 2]]), "D must have shape (1, 1)"),
