@@ -359,3 +359,30 @@ def test_diagram_switching_drive_matches_average_on_period_means(avg):
     assert abs(res["inv.i_dc"][last].mean() - i_bat) < np.abs(i_abc).sum() * 2 / n_per
     # the RL load filters the edges: its mean current is within 1 % of v_ref/R
     assert res["load.y"][last].mean(axis=0) == pytest.approx(i_ab, rel=0.01)
+
+
+def test_yaml_diagram_resolves_the_device_file_and_reports_a_bad_one(tmp_path):
+    (tmp_path / "params").mkdir()
+    (tmp_path / "params" / "dev.yaml").write_text(DEVICE_FILE.read_text())
+    text = """
+blocksim: 1
+blocks:
+  ref: {type: sources.constant, params: {value: [100.0, 0.0]}}
+  vdc: {type: sources.constant, params: {value: 360.0}}
+  cur: {type: sources.constant, params: {value: [50.0, 10.0]}}
+  inv: {type: electrical.inverter_average, params: {device: DEVICE, f_sw: 16000}}
+connections: [ref.y -> inv.v_ab_ref, vdc.y -> inv.v_dc, cur.y -> inv.i_ab]
+solver: {method: rk4, step: 1.0e-4, t_end: 1.0e-3}
+"""
+    good = tmp_path / "good.yaml"
+    good.write_text(text.replace("DEVICE", "params/dev.yaml"))
+    res = blocksim.run(good)
+    assert res["inv.P_ac"] == pytest.approx(1.5 * 100.0 * 50.0)
+    assert res["inv.i_dc"] * 360.0 == pytest.approx(res["inv.P_ac"] + res["inv.P_loss"])
+    bad = tmp_path / "bad.yaml"
+    (tmp_path / "params" / "broken.yaml").write_text(
+        DEVICE_FILE.read_text().replace("R_th_jc: 0.11", "R_th_jc: 0.5"))
+    bad.write_text(text.replace("DEVICE", "params/broken.yaml"))
+    with pytest.raises(blocksim.BlocksimError, match="R_th_jc is 0.5 K/W") as exc:
+        blocksim.run(bad)
+    assert "bad.yaml:7" in str(exc.value) and "block 'inv'" in str(exc.value)
