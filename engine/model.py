@@ -129,10 +129,17 @@ def evaluate_params(
 
 
 def _resolve_file_parameters(spec: ParameterFileSpec, file: Path, raw: Any,
-                             stack: tuple[Path, ...], overrides: dict[str, Any]) -> dict[str, Any]:
-    base = _included(spec, file, raw, stack)
+                             stack: tuple[Path, ...], overrides: dict[str, Any],
+                             strict: bool = True) -> dict[str, Any]:
+    """Values of a file's included sets and ``parameters:``, with ``overrides`` applied.
+
+    Each included file is evaluated in its own scope with the overrides that name its
+    parameters (``machine.R_s`` for a namespaced include), so ``--set R_s=…`` also
+    changes the included expressions that use R_s. ``strict``: unknown names are errors.
+    """
+    base = _included(spec, file, raw, stack, overrides)
     unknown = [k for k in overrides if k not in spec.parameters and k not in base]
-    if unknown:
+    if unknown and strict:
         have = sorted(set(spec.parameters) | set(base))
         close = difflib.get_close_matches(unknown[0], have, n=2)
         hint = f" Did you mean {', '.join(repr(c) for c in close)}?" if close else ""
@@ -141,7 +148,7 @@ def _resolve_file_parameters(spec: ParameterFileSpec, file: Path, raw: Any,
             f"Parameters: {', '.join(have) or '(none)'}",
             Location(str(file), line_of(raw, ("parameters",))),
         )
-    base.update(overrides)
+    base.update({k: v for k, v in overrides.items() if k not in unknown})
     own = {k: v for k, v in spec.parameters.items() if k not in overrides}
     try:
         return resolve_parameters(own, base)
@@ -151,8 +158,8 @@ def _resolve_file_parameters(spec: ParameterFileSpec, file: Path, raw: Any,
         raise DiagramError(str(exc), Location(str(file), line)) from None
 
 
-def _included(spec: ParameterFileSpec, file: Path, raw: Any,
-              stack: tuple[Path, ...]) -> dict[str, Any]:
+def _included(spec: ParameterFileSpec, file: Path, raw: Any, stack: tuple[Path, ...],
+              overrides: dict[str, Any]) -> dict[str, Any]:
     values: dict[str, Any] = {}
     if isinstance(spec.include, dict):
         includes = list(spec.include.items())
@@ -165,7 +172,13 @@ def _included(spec: ParameterFileSpec, file: Path, raw: Any,
             raise DiagramError(f"parameter files include each other in a circle: {chain}",
                                Location(str(file), line_of(raw, ("include",))))
         sub_spec, sub_raw = load_file(path, ParameterFileSpec)
-        sub = _resolve_file_parameters(sub_spec, path, sub_raw, (*stack, path), {})  # type: ignore[arg-type]
+        if namespace:
+            prefix = namespace + "."
+            sub_over = {k[len(prefix):]: v for k, v in overrides.items() if k.startswith(prefix)}
+        else:
+            sub_over = dict(overrides)
+        sub = _resolve_file_parameters(sub_spec, path, sub_raw, (*stack, path),  # type: ignore[arg-type]
+                                       sub_over, strict=False)
         for key, value in sub.items():
             values[f"{namespace}.{key}" if namespace else key] = value
     return values
