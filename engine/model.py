@@ -117,7 +117,9 @@ def evaluate_params(
             continue
         if _is_path_field(info.annotation) and isinstance(value, str):
             out[key] = (base_dir / value).resolve()
-        elif _is_text_field(info.annotation) and isinstance(value, str):
+        elif _is_text_field(info.annotation) and (
+            isinstance(value, str) or (isinstance(value, list) and value
+                                       and all(isinstance(v, str) for v in value))):
             out[key] = value
         elif isinstance(value, list | dict) and any(isinstance(v, dict) for v in value):
             out[key] = _lenient(value, names)
