@@ -227,7 +227,7 @@ class InverterParams(BlockParams):
         "false: reverse current in the body diode",
     )
     sw_current_exponent: float = Param(
-        1.0, unit="1", description="k_I of E_sw ∝ |i|^k_I (1: linear)", gt=0
+        1.0, unit="1", description="k_I of E_sw ∝ abs(i)^k_I (1: linear)", gt=0
     )
     limit: Literal["circle", "hexagon"] = Param(
         "circle", description="voltage limit: circle v_dc/√3 or hexagon (overmodulation clamp)"
