@@ -259,7 +259,9 @@ def switching_energy(i: float, v_dc: float, p: DeviceRecord) -> float:
     return p.E_sw * (v_dc / p.V_test) * s
 
 
-def leg_losses(i: float, d: float, v_dc: float, T_j: float, p: DeviceRecord):
+def leg_losses(
+    i: float, d: float, v_dc: float, T_j: float, p: DeviceRecord
+) -> tuple[float, float, float]:
     """Losses of one leg averaged over a switching period: (P_channel, P_diode, P_sw)  [W].
 
     ``i`` phase current out of the leg (A), ``d`` upper-switch duty in [0, 1]. A leg that
@@ -301,7 +303,7 @@ def current_shape_factor(k: float) -> float:
 
 def sinusoidal_losses(
     I_pk: float, m: float, cos_phi: float, v_dc: float, T_j: float, p: DeviceRecord
-):
+) -> tuple[float, float, float]:
     """Fundamental-period average losses of ONE switch position, sinusoidal PWM.
 
     Returns (P_F,T, P_D,T, P_SW) in W; multiply the sum by 6 for the inverter (eq 2.14).

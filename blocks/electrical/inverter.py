@@ -92,7 +92,7 @@ class InverterRecord(NamedTuple):
     window: float  # s, averaging window of the switch functions (0: instantaneous)
 
 
-def limit_reference(va: float, vb: float, v_dc: float, hexagon: int):
+def limit_reference(va: float, vb: float, v_dc: float, hexagon: int) -> tuple[float, float]:
     """Applied αβ voltage after the voltage limit (circle v_dc/√3 or hexagon)."""
     if v_dc <= V_DC_MIN:
         return 0.0, 0.0
@@ -113,7 +113,7 @@ def limit_reference(va: float, vb: float, v_dc: float, hexagon: int):
     return va, vb
 
 
-def duties(va: float, vb: float, v_dc: float):
+def duties(va: float, vb: float, v_dc: float) -> tuple[float, float, float]:
     """Leg duties (d_a, d_b, d_c) of min-max-injection (SVPWM) modulation."""
     if v_dc <= V_DC_MIN:
         return 0.5, 0.5, 0.5
@@ -150,8 +150,9 @@ def switch_function(t: float, d: float, f_sw: float, window: float) -> float:
 
 
 def inverter_losses(
-    da: float, db: float, dc: float, ia_: float, ib_: float, v_dc: float, T_j: float, dev
-):
+    da: float, db: float, dc: float, ia_: float, ib_: float, v_dc: float, T_j: float,
+    dev: DeviceRecord,
+) -> tuple[float, float]:
     """Total (P_cond, P_sw) of the three legs at phase currents (αβ) and leg duties."""
     i_a = ia_
     i_b = -0.5 * ia_ + 0.5 * SQRT3 * ib_
