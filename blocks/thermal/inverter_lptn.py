@@ -32,6 +32,7 @@ Ports
 | name | dir | width | unit | depends on | meaning                                      |
 |------|-----|-------|------|------------|----------------------------------------------|
 | P    | in  | 1     | W    | —          | total loss of the n_sw MOSFETs (eq 2.14)     |
+| T_amb| in  | 1     | degC | —          | ambient temperature (only ``ambient_input``) |
 | T    | out | n     | degC | state      | junction (…jc_k), case, sink temperatures    |
 | T_j  | out | 1     | degC | state      | junction temperature (feeds R_ds,on(T_j))    |
 
@@ -97,6 +98,8 @@ class InverterThermalParams(BlockParams):
     C_sink: float = Param(unit="J/K", description="heat-sink capacitance (Table 2.6)", gt=0)
     C_case: float = Param(unit="J/K", description="case capacitance (all modules)", gt=0)
     T_amb: float = Param(unit="degC", description="ambient / coolant temperature (thesis: 25)")
+    ambient_input: bool = Param(False, description="take the ambient temperature from input "
+                                "port T_amb (the parameter then sets only the initial state)")
     n_sw: int = Param(6, unit="1", description="switches sharing the loss", gt=0)
     R_th_jc: float = Param(unit="K/W", description="junction–case resistance per switch", gt=0)
     zth_jc_R: list[float] | None = Param(None, unit="K/W", description="Foster resistances")
@@ -172,6 +175,14 @@ class InverterLPTN(NetworkBlock):
 
     def build(self) -> Network:
         return inverter_network(self.params)
+
+    def fixed_from_input(self) -> bool:
+        return bool(self.params.ambient_input)
+
+    def input_ports(self) -> tuple[Port, ...]:
+        if self.params.ambient_input:
+            return (*self.inputs, Port("T_amb", 1, "degC", "ambient / coolant temperature"))
+        return self.inputs
 
     def selected_outputs(self) -> tuple[tuple[Port, str], ...]:
         return ((Port("T_j", 1, "degC", "junction temperature"), "junction"),)

@@ -59,6 +59,7 @@ Ports
 |------|-----|-------|------|------------|--------------------------------------------------|
 | P_cu | in  | 1     | W    | —          | copper loss (thermal.copper_loss)                |
 | P_fe | in  | 1     | W    | —          | iron loss (thermal.iron_loss)                    |
+| T_cool | in | 1    | degC | —          | coolant temperature (only ``coolant_input``)     |
 | T    | out | 7 / 6 | degC | state      | free-node temperatures, order as above           |
 | T_w  | out | 1     | degC | state      | winding temperature (feeds thermal.copper_loss)  |
 
@@ -160,6 +161,8 @@ class PMSMThermalParams(BlockParams):
     winding_node: bool = Param(True, description="separate winding node (false: conductors "
                                "lumped into the stator-tooth node, thesis' seven nodes)")
     T_coolant: float = Param(unit="degC", description="coolant temperature (thesis: 65)")
+    coolant_input: bool = Param(False, description="take the coolant temperature from input "
+                                "port T_cool (T_coolant then sets only the initial state)")
     # --- simulation ------------------------------------------------------------------
     Ts: float | None = Param(None, unit="s", description="exact-ZOH sample period (none: "
                              "continuous)", gt=0)
@@ -313,6 +316,14 @@ class PMSMLPTN(NetworkBlock):
 
     def build(self) -> Network:
         return pmsm_network(self.params)
+
+    def fixed_from_input(self) -> bool:
+        return bool(self.params.coolant_input)
+
+    def input_ports(self) -> tuple[Port, ...]:
+        if self.params.coolant_input:
+            return (*self.inputs, Port("T_cool", 1, "degC", "coolant temperature"))
+        return self.inputs
 
     def selected_outputs(self) -> tuple[tuple[Port, str], ...]:
         node = "winding" if self.params.winding_node else "stator_tooth"

@@ -134,3 +134,13 @@ def test_numba_kernels_equal_python(Runner, lptn_compiled):
             py.update(u)
             nb.update(u)
         np.testing.assert_array_equal(nb.z, py.z)
+
+
+def test_ambient_temperature_as_an_input(Runner):
+    blk = InverterLPTN("inv", ref(ambient_input=True, Ts=0.5))
+    assert [q.name for q in blk.input_ports()] == ["P", "T_amb"]
+    run = Runner(blk)
+    for _ in range(400):  # 200 s ≫ 10 s
+        run.update([1000.0, 45.0])
+    hand = 45.0 + 1000.0 * (0.11 / 6 + 0.0043 + 0.0073)
+    assert run.output([1000.0, 45.0])[3] == pytest.approx(hand, rel=1e-9)

@@ -217,3 +217,14 @@ def test_drive_at_constant_torque_and_speed_reaches_the_network_steady_state():
     assert res["motor.T_w"][-1] == pytest.approx(T_w, rel=1e-9)
     assert res["cu.P_cu"][-1] == pytest.approx(k * (1 + ALPHA_CU * (T_w - 20)), rel=1e-9)
     assert T_w - 65.0 > 20.0  # it did heat up
+
+
+def test_coolant_temperature_as_an_input(Runner):
+    blk = PMSMLPTN("m", ref(coolant_input=True))
+    assert [q.name for q in blk.input_ports()] == ["P_cu", "P_fe", "T_cool"]
+    run = Runner(blk)
+    net = blk.network()
+    T_ss = net.steady_state([900.0, 200.0], [40.0])
+    # rounding: the air-gap node has |A| ≈ 1800 1/s, so 1e-8 K/s is ~1e-16 relative
+    assert np.max(np.abs(run.derivative(T_ss, [900.0, 200.0, 40.0]))) < 1e-8
+    np.testing.assert_allclose(T_ss, net.steady_state([900.0, 200.0]) - 25.0, rtol=1e-12)
