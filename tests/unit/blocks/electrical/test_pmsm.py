@@ -422,3 +422,29 @@ def test_diagram_constant_speed_rotating_voltage():
     assert res["m.i_dq"][-1] == pytest.approx([i_d, i_q], abs=5e-3)
     T_ref = 1.5 * P * (PSI_F * i_q + (L_D - L_Q) * i_d * i_q)
     assert res["m.T_e"][-1] == pytest.approx(T_ref, rel=1e-4)
+
+
+@pytest.mark.parametrize("type_name", ["electrical.pmsm_flux_map", "electrical.pmsm_apparent"])
+def test_diagram_yaml_map_models_locked_rotor(tmp_path, type_name):
+    """YAML diagram with a map path relative to the file: at w_M = 0 any magnetic model
+    settles to i_ab = v_ab/R_s, and the torque to 3/2·p·(ψ_d·i_q − ψ_q·i_d) of the map."""
+    import shutil
+
+    import blocksim
+
+    shutil.copy(fm.reference_map_path(), tmp_path / "map.npz")
+    (tmp_path / "d.yaml").write_text(
+        "blocksim: 1\n"
+        "blocks:\n"
+        f"  m: {{type: {type_name}, params: {{p: 4, R_s: 0.0267, flux_map: map.npz}}}}\n"
+        "  v: {type: sources.constant, params: {value: [3.0, 4.0]}}\n"
+        "  w: {type: sources.constant, params: {value: 0.0}}\n"
+        "connections: [v.y -> m.v_ab, w.y -> m.w_M]\n"
+        "solver: {method: rk4, step: 2.0e-4, t_end: 0.3}\n"
+    )
+    res = blocksim.run(tmp_path / "d.yaml")
+    tol = 2e-3 if type_name.endswith("apparent") else 1e-3  # slower decay: apparent L_qa
+    assert res["m.i_ab"][-1] == pytest.approx([3.0 / R_S, 4.0 / R_S], rel=tol)
+    i_d, i_q = res["m.i_dq"][-1]
+    psi_d, psi_q = res["m.psi_dq"][-1]
+    assert res["m.T_e"][-1] == pytest.approx(1.5 * P * (psi_d * i_q - psi_q * i_d), rel=1e-9)
