@@ -214,7 +214,7 @@ def _flatten(spec: DiagramSpec, file: Path, raw: Any, prefix: str, overrides: di
         flat = prefix + bname
         where = Location(fname, line_of(raw, ("blocks", bname)))
         raw_params = dict(bspec.params)
-        extra = block_overrides.get(bname, {})
+        extra = dict(block_overrides.get(bname, {}))
         if bspec.subsystem is not None:
             sub_path = (file.parent / bspec.subsystem).resolve()
             if sub_path in stack:
@@ -223,7 +223,10 @@ def _flatten(spec: DiagramSpec, file: Path, raw: Any, prefix: str, overrides: di
                 continue
             try:
                 sub_spec, sub_raw = load_file(sub_path)
-                values = {k: evaluate_value(v, names) for k, v in raw_params.items()}
+                # `block.param` keys set a parameter (or the type) of one inner block:
+                # text that is not an expression stays text (e.g. a block type name)
+                values = {k: _lenient(v, names) if "." in k else evaluate_value(v, names)
+                          for k, v in raw_params.items()}
                 values.update(extra)
                 ins, outs, _ = _flatten(sub_spec, sub_path, sub_raw, flat + ".", values,  # type: ignore[arg-type]
                                      (*stack, sub_path), out)
@@ -237,8 +240,9 @@ def _flatten(spec: DiagramSpec, file: Path, raw: Any, prefix: str, overrides: di
             for port, ref in outs.items():
                 out.aliases[f"{flat}.{port}"] = ref
             continue
+        type_name = extra.pop("type", None) if "type" in extra else bspec.type
         try:
-            cls = registry.get(bspec.type or "")
+            cls = registry.get(str(type_name or ""))
         except registry.RegistryError as exc:
             out.errors.append(Diagnostic(str(exc), Location(fname, line_of(raw, ("blocks", bname, "type")))))
             continue

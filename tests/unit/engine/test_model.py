@@ -109,3 +109,25 @@ def test_unknown_subsystem_port(write):
     """)
     with pytest.raises(DiagramError, match="d.yaml:6: subsystem 'left' has no inport 'x'"):
         blocksim.load(d)
+
+
+def test_instance_swaps_a_block_type(write):
+    write("sub.yaml", SUB)
+    d = write("d.yaml", """\
+    blocksim: 1
+    blocks:
+      u: {type: sources.constant, params: {value: 1.0}}
+      a: {subsystem: sub.yaml}
+      b: {subsystem: sub.yaml, params: {lag.type: linear.integrator, lag.tau: null}}
+    connections:
+      - u.y -> a.u, b.u
+    solver: {method: rk4, step: 1.0e-3, t_end: 0.01}
+    """)
+    with pytest.raises(DiagramError, match="block 'b.lag' .linear.integrator.*tau"):
+        blocksim.load(d)  # the integrator has no tau: its params are checked as usual
+    d2 = write("d2.yaml", d.read_text().replace(", lag.tau: null", ""). replace(
+        "sub.yaml, params", "sub2.yaml, params"))
+    write("sub2.yaml", SUB.replace("params: {tau: tau}", "params: {}").replace(
+        "type: linear.first_order", "type: linear.integrator"))
+    checked = blocksim.load(d2, overrides={"b.lag.type": "linear.first_order", "b.lag.tau": 0.5})
+    assert checked.model.blocks["b.lag"].type_name == "linear.first_order"
