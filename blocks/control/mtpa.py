@@ -50,13 +50,16 @@ Method (all at build time, in :func:`build_current_tables`; the kernel only inte
    ψ_q are stored.
 
 Kernel: ω_e = p·ω_M, V_max = margin·v_dc/√3, u = |ω_e|/V_max; T_cmd = min(|T_ref|,
-T_cap(u)); (i_d, i_q, ψ_d, ψ_q) by bilinear interpolation at (u, T_cmd/T_cap(u)); i_q and
-ψ_q take the sign of T_ref. The stator resistance is then accounted for by a fixed-point
-iteration on u: the steady-state voltage |v| of the interpolated point (with R_s, ψ from
-the table) gives u ← u·|v|/V_max, four times (contraction factor ≈ R_s·|i|/V_max, a few
-per cent, so the voltage error is < 1e-5 relative). In the MTPA region this only lowers u
-and leaves the point unchanged. Beyond the last u of the table the last row is used
-(the voltage limit is then violated; make ``fw_range`` cover the speed range).
+T_cap(u)); (i_d, i_q, ψ_d, ψ_q) by bilinear interpolation at (u, T_cmd/T_cap(u)); then i_q
+(and ψ_q) are scaled so that 3/2·p·(ψ_d·i_q − ψ_q·i_d) of the interpolated values equals
+T_cmd (exact for constant parameters, whose torque is linear in i_q at fixed i_d; for a
+map it removes most of the interpolation error); i_q and ψ_q take the sign of T_ref. The
+stator resistance is then accounted for by a fixed-point iteration on u: the steady-state
+voltage |v| of the interpolated point (with R_s, ψ from the table) gives u ← u·|v|/V_max,
+four times (contraction factor ≈ R_s·|i|/V_max, a few per cent, so the voltage error is
+< 1e-5 relative). In the MTPA region this only lowers u and leaves the point unchanged.
+Beyond the last u of the table the last row is used (the voltage limit is then violated;
+make ``fw_range`` cover the speed range).
 
 Modes: ``mtpa`` (field weakening and MTPV above base speed unless
 ``field_weakening: false``) and ``id0`` (i_d = 0, i_q from the torque, current limit only —
@@ -482,15 +485,23 @@ def torque_to_current_output(t, x, z, u, p, y):
     i_q = 0.0
     for k in range(p.n_iter + 1):
         T_cap = interp1(p.u_axis, p.T_cap, s)
-        tau = 0.0
-        if T_cap > 0.0:
-            tau = min(T_abs / T_cap, 1.0)
+        T_cmd = min(T_abs, T_cap)
+        tau = T_cmd / T_cap if T_cap > 0.0 else 0.0
         i_d = interp2(p.u_axis, p.t_axis, p.id_tab, s, tau)
-        i_q = sgn * interp2(p.u_axis, p.t_axis, p.iq_tab, s, tau)
+        i_q = interp2(p.u_axis, p.t_axis, p.iq_tab, s, tau)
+        psi_d = interp2(p.u_axis, p.t_axis, p.psid_tab, s, tau)
+        psi_q = interp2(p.u_axis, p.t_axis, p.psiq_tab, s, tau)
+        # torque correction: scale i_q so that the interpolated point gives T_cmd (exact
+        # for constant parameters, where T is linear in i_q at fixed i_d)
+        T_int = 1.5 * p.p * (psi_d * i_q - psi_q * i_d)
+        if T_int > 1e-12 * T_cap:
+            c = T_cmd / T_int
+            i_q *= c
+            psi_q *= c
+        i_q *= sgn
+        psi_q *= sgn
         if p.field_weakening == 0 or k == p.n_iter or s <= 0.0 or V <= 0.0:
             break
-        psi_d = interp2(p.u_axis, p.t_axis, p.psid_tab, s, tau)
-        psi_q = sgn * interp2(p.u_axis, p.t_axis, p.psiq_tab, s, tau)
         v_d = p.R_s * i_d - w_e * psi_q
         v_q = p.R_s * i_q + w_e * psi_d
         s = s * math.sqrt(v_d * v_d + v_q * v_q) / V

@@ -67,9 +67,13 @@ def test_mtpa_table_matches_closed_form_angle(linear):
     for T in (0.0, 17.3, 95.0, 189.9):
         y = refs(rec, T, 0.0)
         Ic = math.hypot(*y)
-        cd, cq = M.mtpa_closed_form(Ic, PSI_F, L_D, L_Q)
-        assert float(linear[2].torque(y[0], y[1])) == pytest.approx(T, rel=2e-3, abs=1e-9)
-        assert abs(y[0] - float(cd)) < 0.5  # interpolation between nodes
+        cd, _ = M.mtpa_closed_form(Ic, PSI_F, L_D, L_Q)
+        # exact torque (i_q correction), near-MTPA current between the table nodes
+        assert float(linear[2].torque(y[0], y[1])) == pytest.approx(T, rel=1e-12, abs=1e-9)
+        assert abs(y[0] - float(cd)) < 0.5
+        if T > 0:
+            I_opt = M.mtpa_current_for_torque(linear[2], T)
+            assert I_opt * (1 - 1e-12) <= Ic < I_opt * (1 + 1e-4)
 
 
 @pytest.mark.parametrize("which", ["linear", "saturating"])
