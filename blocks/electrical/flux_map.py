@@ -23,6 +23,7 @@ Stable API (used by other libraries; keep it):
     reading keeps the ratio finite at the axis (its limit is the incremental inductance,
     used there); with ψ_d0 = ψ_d(0, 0) the ratio diverges as i_d → 0 whenever
     cross-saturation makes ψ_d(0, i_q) ≠ ψ_d(0, 0).
+``FluxMap.torque(i_d, i_q, p) -> T_e``  eq 2.5, 3/2·p·(ψ_d·i_q − ψ_q·i_d) in N·m.
 ``FluxMap.psi_f``, ``FluxMap.psi_q0``: ψ_d(0, 0), ψ_q(0, 0) [Wb] (needs 0 inside the axes).
 ``FluxMap.inverse(n_d, n_q) -> InverseFluxMap``
     The current map i(ψ) on a regular ψ grid: i_d[k, l], i_q[k, l] at
@@ -238,6 +239,12 @@ class FluxMap:
             bilinear(self.i_d, self.i_q, self.psi_d, i_d, i_q),
             bilinear(self.i_d, self.i_q, self.psi_q, i_d, i_q),
         )
+
+    def torque(self, i_d: np.ndarray, i_q: np.ndarray, p: int) -> np.ndarray:
+        """T_e = 3/2·p·(ψ_d·i_q − ψ_q·i_d) [N·m] (eq 2.5) at currents (A), p pole pairs."""
+        i_d, i_q = np.asarray(i_d, dtype=float), np.asarray(i_q, dtype=float)
+        psi_d, psi_q = self.psi(i_d, i_q)
+        return 1.5 * p * (psi_d * i_q - psi_q * i_d)
 
     def contains(self, i_d: np.ndarray, i_q: np.ndarray) -> np.ndarray:
         """True where (i_d, i_q) lies inside the grid (no extrapolation)."""

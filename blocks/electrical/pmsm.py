@@ -342,7 +342,20 @@ class FluxMapParams(PmsmParams):
 
     @model_validator(mode="after")
     def _load_map(self):
-        self._map = load_flux_map(self.flux_map)
+        m = load_flux_map(self.flux_map)
+        if not m.contains(0.0, 0.0):
+            raise ValueError(
+                f"{m.source}: the current grid (i_d {m.i_d[0]:g}..{m.i_d[-1]:g} A, i_q "
+                f"{m.i_q[0]:g}..{m.i_q[-1]:g} A) must include the no-load point i_d = i_q = 0 "
+                f"(psi_f = psi_d(0, 0) is taken there); extend the map"
+            )
+        if m.psi_f < 0.0:
+            raise ValueError(
+                f"{m.source}: psi_d(0, 0) = {m.psi_f:g} Wb is negative; the d axis must be "
+                f"aligned with the magnet flux (psi_d(0, 0) >= 0). Flip the sign of i_d and "
+                f"psi_d, or check the axis convention of the map"
+            )
+        self._map = m
         return self
 
     def magnetic_map(self) -> FluxMap:

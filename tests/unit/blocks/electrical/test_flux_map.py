@@ -36,6 +36,9 @@ def test_linear_map_psi_and_inductances_are_exact(lin):
     np.testing.assert_allclose(L_da, L_D, rtol=1e-10)
     np.testing.assert_allclose(L_qa, L_Q, rtol=1e-10)
     assert lin.psi_f == pytest.approx(PSI_F, rel=1e-14)
+    T = lin.torque(i_d, i_q, 4)
+    expected = 6 * (PSI_F * i_q + (L_D - L_Q) * i_d * i_q)
+    np.testing.assert_allclose(T, expected, rtol=1e-12, atol=1e-12)
 
 
 def test_inverse_of_linear_map_is_exact(lin):
@@ -108,8 +111,7 @@ def test_reference_map_rated_torque_needs_plausible_current(ref):
     found = None
     for i_s in np.arange(200.0, 500.0, 1.0):
         i_d, i_q = i_s * np.cos(beta), i_s * np.sin(beta)
-        psi_d, psi_q = ref.psi(i_d, i_q)
-        if np.max(1.5 * p * (psi_d * i_q - psi_q * i_d)) >= 190.0:
+        if np.max(ref.torque(i_d, i_q, p)) >= 190.0:
             found = i_s
             break
     assert found == pytest.approx(303.0, abs=3.0)  # docs/flux_maps.md

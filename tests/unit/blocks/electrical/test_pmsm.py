@@ -313,8 +313,22 @@ def test_parameter_errors(tmp_path, fe_map):
     with pytest.raises(ValidationError) as err:
         make(pmsm.PmsmFluxMap, flux_map=bad)
     assert str(bad) in str(err.value) and "negative incremental inductance" in str(err.value)
-    with pytest.raises(ValidationError, match="unknown|extra|Extra"):
-        make(pmsm.PmsmApparent, flux_map=bad, L_d=1e-3)
+    good = tmp_path / "good.npz"
+    fm.linear_flux_map(PSI_F, L_D, L_Q, 100.0, n=3).save_npz(good)
+    with pytest.raises(ValidationError, match="Extra inputs"):
+        make(pmsm.PmsmApparent, flux_map=good, L_d=1e-3)
+    shifted = tmp_path / "shifted.npz"
+    ax = np.array([10.0, 20.0, 30.0])
+    I_d, I_q = np.meshgrid(ax, ax, indexing="ij")
+    np.savez(shifted, i_d=ax, i_q=ax, psi_d=PSI_F + L_D * I_d, psi_q=L_Q * I_q)
+    with pytest.raises(ValidationError, match="no-load point"):
+        make(pmsm.PmsmFluxMap, flux_map=shifted)
+    flipped = tmp_path / "flipped.npz"
+    ax = np.array([-10.0, 0.0, 10.0])
+    I_d, I_q = np.meshgrid(ax, ax, indexing="ij")
+    np.savez(flipped, i_d=ax, i_q=ax, psi_d=-PSI_F + L_D * I_d, psi_q=L_Q * I_q)
+    with pytest.raises(ValidationError, match="aligned with the magnet"):
+        make(pmsm.PmsmApparent, flux_map=flipped)
 
 
 def test_initial_states(ref_path):
