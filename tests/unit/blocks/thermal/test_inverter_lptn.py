@@ -144,3 +144,43 @@ def test_ambient_temperature_as_an_input(Runner):
         run.update([1000.0, 45.0])
     hand = 45.0 + 1000.0 * (0.11 / 6 + 0.0043 + 0.0073)
     assert run.output([1000.0, 45.0])[3] == pytest.approx(hand, rel=1e-9)
+
+
+def test_junction_feedback_through_r_ds_on_reaches_the_fixed_point():
+    """inverter_average (T_j input) → P_loss → inverter_lptn → T_j, at a fixed operating
+    point: the steady junction temperature solves T_j = T_amb + R_tot·P_loss(T_j)."""
+    import blocksim
+    from blocksim.blocks.electrical.inverter import InverterAverage
+    from scipy.optimize import brentq
+
+    inv_params = {"device": str(DEVICE), "f_sw": 16000.0, "T_j_input": True}
+    u_op = [120.0, 40.0, 360.0, 250.0, -150.0]  # v_ab_ref [V], v_dc [V], i_ab [A]
+    diagram = {
+        "blocksim": 1,
+        "blocks": {
+            "vref": {"type": "sources.constant", "params": {"value": u_op[:2]}},
+            "vdc": {"type": "sources.constant", "params": {"value": u_op[2]}},
+            "iab": {"type": "sources.constant", "params": {"value": u_op[3:]}},
+            "inv": {"type": "electrical.inverter_average", "params": inv_params},
+            "th": {"type": "thermal.inverter_lptn", "params": {
+                "data": str(REF), "device": str(DEVICE), "Ts": 0.25}},
+        },
+        "connections": ["vref.y -> inv.v_ab_ref", "vdc.y -> inv.v_dc", "iab.y -> inv.i_ab",
+                        "inv.P_loss -> th.P", "th.T_j -> inv.T_j"],
+        "solver": {"method": "rk4", "step": 0.25, "t_end": 400.0},
+        "log": {"interval": 5.0, "signals": ["th.T_j", "inv.P_loss"]},
+    }
+    res = blocksim.run(diagram)
+    blk = InverterAverage("inv", InverterAverage.Params(**inv_params))
+    rec = blk.record()
+
+    def p_loss(T_j: float) -> float:
+        y = np.zeros(7)
+        InverterAverage.output(0.0, np.zeros(0), np.zeros(0), np.array([*u_op, T_j]), rec, y)
+        return y[3]
+
+    R_tot = 0.11 / 6 + 0.0043 + 0.0073
+    T_star = brentq(lambda T: T - 25.0 - R_tot * p_loss(T), 25.0, 175.0, xtol=1e-13)
+    assert p_loss(T_star) > p_loss(25.0)  # R_ds,on rises with T_j
+    assert res["th.T_j"][-1] == pytest.approx(T_star, rel=1e-9)
+    assert res["inv.P_loss"][-1] == pytest.approx(p_loss(T_star), rel=1e-9)
