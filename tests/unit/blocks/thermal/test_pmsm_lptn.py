@@ -228,3 +228,22 @@ def test_coolant_temperature_as_an_input(Runner):
     # rounding: the air-gap node has |A| ≈ 1800 1/s, so 1e-8 K/s is ~1e-16 relative
     assert np.max(np.abs(run.derivative(T_ss, [900.0, 200.0, 40.0]))) < 1e-8
     np.testing.assert_allclose(T_ss, net.steady_state([900.0, 200.0]) - 25.0, rtol=1e-12)
+
+
+def test_pmsm_network_is_stiff_exact_form_at_1s_is_exact(Runner):
+    net = pmsm_network(ref())
+    tc = net.time_constants()
+    assert tc[0] > 300.0 and tc[-1] < 1e-3  # minutes vs the 0.03 J/K air-gap node
+    u = np.array([1000.0, 300.0])
+    x = np.full(net.n, 65.0)
+    for _ in range(20):
+        x = x + 1.0 * net.derivative(x, u)
+    assert np.max(np.abs(x)) > 1e6  # explicit Euler at 1 s diverges
+    run = Runner(PMSMLPTN("m", ref(Ts=1.0)))
+    lam, V = np.linalg.eig(net.A)
+    T_ss = net.steady_state(u)
+    c = np.linalg.solve(V, np.full(net.n, 65.0) - T_ss)
+    for _ in range(600):
+        run.update(u)
+    exact = T_ss + (V @ (c * np.exp(lam * 600.0))).real
+    np.testing.assert_allclose(run.output(u)[:7], exact, rtol=1e-9)
