@@ -238,7 +238,7 @@ blocks:
       edges:
         - {a: winding, b: core, R: 0.5}
         - {a: core, b: coolant, R: 0.12}
-      heat_inputs: winding
+      heat_inputs: [winding]
 connections: [heat.y -> net.P]
 solver: {method: RK45, t_end: 400.0, rtol: 1.0e-10, atol: 1.0e-10}
 log: {interval: 10.0, signals: [net.T]}
@@ -251,7 +251,7 @@ def test_yaml_network_through_the_engine_matches_the_exact_solution(tmp_path, fo
 
     text = DIAGRAM
     if form == "discrete":
-        text = text.replace("heat_inputs: winding", "heat_inputs: winding\n      Ts: 10.0")
+        text = text.replace("heat_inputs: [winding]", "heat_inputs: winding\n      Ts: 10.0")
         text = text.replace("method: RK45, t_end: 400.0, rtol: 1.0e-10, atol: 1.0e-10",
                             "method: rk4, step: 10.0, t_end: 400.0")
     path = tmp_path / "net.yaml"
