@@ -4,7 +4,7 @@
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-DEMO ?= diagrams/examples/drive_cycle_wltc.yaml
+DEMO ?= diagrams/thesis/case1_pmsm_models.yaml
 
 .PHONY: demo test setup setup-test clean
 

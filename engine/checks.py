@@ -223,23 +223,28 @@ def algebraic_loops(g: nx.DiGraph, model: Model) -> list[Diagnostic]:
 def execution_order(model: Model, g: nx.DiGraph) -> list[str]:
     """Blocks in an order that computes every output after what it reads.
 
-    Ordered at block granularity when possible; when two blocks depend on each other
-    through different ports (no algebraic loop at port level), the order follows the
-    output ports and a block may be computed more than once per step.
+    Ordered at block granularity (ties in diagram order). Blocks that depend on each
+    other through different ports (a cycle at block level that is no algebraic loop at
+    port level, e.g. a DC link and an inverter) are ordered by their output ports, so
+    such a block may be computed twice per step.
     """
     bg = nx.DiGraph()
     bg.add_nodes_from(model.blocks)
-    for a, b in g.edges:
-        if a[0] != b[0]:
-            bg.add_edge(a[0], b[0])
-    try:
-        return list(nx.lexicographical_topological_sort(bg, key=list(model.blocks).index))
-    except nx.NetworkXUnfeasible:
-        order: list[str] = []
-        for node in nx.topological_sort(g):
+    bg.add_edges_from((a[0], b[0]) for a, b in g.edges if a[0] != b[0])
+    position = {name: i for i, name in enumerate(model.blocks)}
+    dag = nx.condensation(bg)
+    first = {c: min(position[m] for m in dag.nodes[c]["members"]) for c in dag}
+    order: list[str] = []
+    for comp in nx.lexicographical_topological_sort(dag, key=first.__getitem__):
+        members = dag.nodes[comp]["members"]
+        if len(members) == 1:
+            order.extend(members)
+            continue
+        ports = g.subgraph(n for n in g if n[0] in members)
+        for node in nx.lexicographical_topological_sort(ports, key=lambda n: position[n[0]]):
             if not order or order[-1] != node[0]:
                 order.append(node[0])
-        return order
+    return order
 
 
 def resolve_rates(model: Model, drivers: dict[PortRef, Connection], order: list[str]

@@ -90,9 +90,15 @@ def cmd_run(args: argparse.Namespace) -> int:
           f"{res.metadata['wall_time_s']:.3g} s wall)")
     if code != EXIT_OK:
         print("         (partial: everything computed before the stop)")
+    figures = checked.model.plots
     if args.plot:
-        plot(res, args.plot, checked.model.plot)
+        plot(res, args.plot, figures[0] if figures else None)
         print(f"plot: {args.plot}")
+    if checked.model.file and not args.no_figures:
+        base = Path(checked.model.file).parent
+        for spec in figures:
+            if spec.file:
+                print(f"figure: {plot(res, (base / spec.file).resolve(), spec)}")
     return code
 
 
@@ -208,8 +214,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--solver", help="euler|heun|rk4 or RK45|LSODA|BDF|...")
     p.add_argument("--step", type=float, help="base step (s) for fixed-step solvers")
     p.add_argument("--backend", default="python", help="python (default)")
-    p.add_argument("--plot", help="also draw the diagram's `plot:` figure (or all signals) here")
+    p.add_argument("--plot", help="also draw the diagram's first `plot:` figure (or the "
+                   "first signals) to this file")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-figures", action="store_true",
+                   help="do not draw the figures the diagram's `plot:` sends to files")
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("check", help="check a diagram; print blocks, rates, order, loops")

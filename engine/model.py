@@ -58,7 +58,7 @@ class Model:
     connections: list[Connection]
     solver: SolverSpec
     log: LogSpec
-    plot: PlotSpec | None
+    plots: list[PlotSpec]
     parameters: dict[str, Any]
     aliases: dict[str, PortRef] = field(default_factory=dict)  # subsystem outports
     where: dict[str, Location] = field(default_factory=dict)  # block → definition
@@ -374,7 +374,8 @@ def build(source: str | Path | dict[str, Any], overrides: dict[str, Any] | None 
         connections=flat.connections,
         solver=spec.solver,
         log=spec.log,
-        plot=spec.plot,
+        plots=[] if spec.plot is None else
+        (spec.plot if isinstance(spec.plot, list) else [spec.plot]),
         parameters=names,
         aliases=flat.aliases,
         where=flat.where,

@@ -19,6 +19,20 @@ def _pyplot():
     return plt
 
 
+def _autoscale_y(ax, time, xlim) -> None:
+    """Fit the y axis to the data inside the panel's time window."""
+    import numpy as np
+
+    inside = (time >= xlim[0]) & (time <= xlim[1])
+    values = [line.get_ydata()[inside] for line in ax.get_lines()]
+    values = [v for v in values if v.size]
+    if values:
+        lo = min(float(np.min(v)) for v in values)
+        hi = max(float(np.max(v)) for v in values)
+        pad = 0.05 * (hi - lo or abs(hi) or 1.0)
+        ax.set_ylim(lo - pad, hi + pad)
+
+
 def default_spec(res: Results, signals: Sequence[str] | None = None) -> PlotSpec:
     """One panel per signal (vector signals share a panel), at most 8 panels."""
     names = list(signals) if signals else res.signals[:8]
@@ -38,7 +52,8 @@ def plot(res: Results, path: str | Path, spec: PlotSpec | None = None,
         )
     plt = _pyplot()
     n = len(spec.panels)
-    fig, axes = plt.subplots(n, 1, sharex=True, figsize=(8, 1.2 + 2.2 * n), squeeze=False)
+    zoomed = any(p.xlim for p in spec.panels)
+    fig, axes = plt.subplots(n, 1, sharex=not zoomed, figsize=(8, 1.2 + 2.2 * n), squeeze=False)
     for ax, panel in zip(axes[:, 0], spec.panels, strict=True):
         for name in panel.signals:
             values = res[name]
@@ -50,9 +65,13 @@ def plot(res: Results, path: str | Path, spec: PlotSpec | None = None,
         ax.set_ylabel(panel.ylabel or (panel.signals[0] if len(panel.signals) == 1 else ""))
         if panel.title:
             ax.set_title(panel.title, fontsize=10)
+        if panel.xlim:
+            ax.set_xlim(*panel.xlim)
+            _autoscale_y(ax, res.time, panel.xlim)
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8, loc="best")
-    axes[-1, 0].set_xlabel("time (s)")
+    for ax in axes[:, 0] if zoomed else axes[-1:, 0]:
+        ax.set_xlabel("time (s)")
     heading = title or spec.title
     if res.status != "ok":
         heading = f"{heading}  [{res.status} at t = {res.time[-1] if res.time.size else 0:.4g} s]"

@@ -21,6 +21,7 @@ _REGISTRY: dict[str, type[Block]] = {}
 _SOURCES: dict[str, str] = {}
 _discovered = False
 _current_source: str | None = None
+_current_module: str | None = None
 
 
 class RegistryError(BlocksimError):
@@ -31,7 +32,9 @@ def register(type_name: str) -> Callable[[type[Block]], type[Block]]:
     """Class decorator: make ``cls`` available in diagrams as ``type: <type_name>``."""
 
     def decorate(cls: type[Block]) -> type[Block]:
-        source = _current_source or cls.__module__
+        # a library importing another while it loads must not claim the other's blocks
+        own = _current_module is None or cls.__module__.startswith(_current_module)
+        source = (_current_source if own else None) or cls.__module__
         origin = f"{cls.__module__}.{cls.__qualname__} (from {source})"
         if type_name in _REGISTRY and _REGISTRY[type_name] is not cls:
             raise RegistryError(
@@ -47,9 +50,10 @@ def register(type_name: str) -> Callable[[type[Block]], type[Block]]:
 
 
 def _load(ep: EntryPoint) -> None:
-    global _current_source
+    global _current_source, _current_module
     dist = getattr(ep.dist, "name", None) or "unknown distribution"
     _current_source = f"entry point '{ep.name}' of {dist}"
+    _current_module = ep.value.split(":")[0]
     try:
         ep.load()
     except RegistryError:
@@ -60,7 +64,7 @@ def _load(ep: EntryPoint) -> None:
             f"{type(exc).__name__}: {exc}"
         ) from exc
     finally:
-        _current_source = None
+        _current_source = _current_module = None
 
 
 def discover(eps: Iterable[EntryPoint] | None = None) -> None:

@@ -97,6 +97,7 @@ class PlotPanel(_Strict):
     signals: list[str]
     ylabel: str = ""
     title: str = ""
+    xlim: tuple[float, float] | None = None  # s, time window of this panel
 
 
 class PlotSpec(_Strict):
@@ -133,7 +134,7 @@ class DiagramSpec(ParameterFileSpec):
     outports: dict[str, str] = Field(default_factory=dict)
     solver: SolverSpec = Field(default_factory=SolverSpec)
     log: LogSpec = Field(default_factory=LogSpec)
-    plot: PlotSpec | None = None
+    plot: PlotSpec | list[PlotSpec] | None = None
 
     @field_validator("connections", "inports", "outports", "plugins", mode="before")
     @classmethod

@@ -54,9 +54,17 @@ class DCLinkRecord(NamedTuple):
     R_c: float
     C_dc: float
     R_esr: float
+    ideal: bool
 
 
 def dc_link_output(t, x, z, u, p, y):
+    if p.ideal:  # stiff source: no L_dc, no C_dc (see the class docstring)
+        y[0] = p.E - (p.R_dc + p.R_c) * u[0]
+        y[1] = p.E
+        y[2] = u[0]
+        y[3] = p.E * u[0]
+        y[4] = (p.R_dc + p.R_c) * u[0] * u[0]
+        return
     i_bat = x[0]
     v_c = x[1]
     i_c = i_bat - u[0]
@@ -86,6 +94,11 @@ class DCLink(Block):
     Initial state: i_bat = i_bat0, v_C = E − (R_dc + R_c)·i_bat0 (the steady state
     for a constant load i_dc = i_bat0) unless v_C0 is given. Feed the inverter from
     ``v_C`` to avoid the algebraic loop through the ESR (module docstring).
+    With ``ideal: true`` the link is a stiff source without L_dc and C_dc (no states):
+    v_dc = E − (R_dc + R_c)·i_dc, v_C = E, i_bat = i_dc. Use it where the LC resonance is
+    not under study: Table 2.2's link (ω_0 = 3651 rad/s, ζ = 7.8e-4) feeding a drive whose
+    current control makes it a constant-power load is unstable above a few hundred watts
+    (negative incremental resistance −v²/P against R_dc + R_c + R_esr; docs/inverter.md).
     Source: thesis §2.2, Fig 2.5, Table 2.2, eq 2.13.
     """
 
@@ -100,6 +113,7 @@ class DCLink(Block):
         v_C0: float | None = Param(
             None, unit="V", description="initial capacitor voltage (none: steady state)"
         )
+        ideal: bool = Param(False, description="stiff source: ignore L_dc and C_dc (no states)")
 
     inputs = (Port("i_dc", 1, "A", "DC current drawn by the inverter"),)
     outputs = (
@@ -123,14 +137,22 @@ class DCLink(Block):
     def sample_time(self) -> SampleTime:
         return SampleTime.continuous()
 
+    def direct_feedthrough(self) -> dict[str, tuple[str, ...]]:
+        if self.params.ideal:
+            return {"v_dc": ("i_dc",), "v_C": (), "i_bat": ("i_dc",), "P_bat": ("i_dc",),
+                    "P_loss_dc": ("i_dc",)}
+        return super().direct_feedthrough()
+
     def n_cstates(self) -> int:
-        return 2
+        return 0 if self.params.ideal else 2
 
     def initial_cstates(self) -> np.ndarray:
         pr = self.params
+        if pr.ideal:
+            return np.zeros(0)
         v_c0 = pr.E - (pr.R_dc + pr.R_c) * pr.i_bat0 if pr.v_C0 is None else pr.v_C0
         return np.array([pr.i_bat0, v_c0], dtype=np.float64)
 
     def record(self) -> DCLinkRecord:
         pr = self.params
-        return DCLinkRecord(pr.E, pr.R_dc, pr.L_dc, pr.R_c, pr.C_dc, pr.R_esr)
+        return DCLinkRecord(pr.E, pr.R_dc, pr.L_dc, pr.R_c, pr.C_dc, pr.R_esr, pr.ideal)

@@ -194,3 +194,25 @@ def test_diagram_constant_load_settles_to_steady_state():
     res = blocksim.run(diagram)
     assert np.allclose(res["dc.v_dc"], 360.0 - R_SUM * 200.0, rtol=1e-12)
     assert np.allclose(res["dc.i_bat"], 200.0, rtol=1e-12)
+
+
+def test_ideal_link_is_a_stiff_thevenin_source():
+    import blocksim
+
+    res = blocksim.run({
+        "blocksim": 1,
+        "blocks": {
+            "load": {"type": "sources.ramp", "params": {"slope": 100.0}},
+            "dc": {"type": "electrical.dc_link", "params": {
+                "E": 360.0, "R_dc": 1e-3, "L_dc": 0.5e-3, "R_c": 1e-3, "C_dc": 150e-6,
+                "R_esr": 0.865e-3, "ideal": True}},
+        },
+        "connections": ["load.y -> dc.i_dc"],
+        "solver": {"method": "euler", "step": 0.01, "t_end": 1.0},
+    })
+    i = 100.0 * res.time
+    np.testing.assert_allclose(res["dc.v_dc"], 360.0 - 2e-3 * i, rtol=1e-14)
+    np.testing.assert_allclose(res["dc.v_C"], 360.0)
+    # power balance: E·i = v_dc·i + losses
+    np.testing.assert_allclose(res["dc.P_bat"], res["dc.v_dc"] * i + res["dc.P_loss_dc"],
+                               rtol=1e-12, atol=1e-9)
