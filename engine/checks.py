@@ -16,7 +16,7 @@ from functools import lru_cache
 import networkx as nx
 
 from .block import Block, Port, SampleTime
-from .errors import DiagramError, Diagnostic, Location
+from .errors import Diagnostic, DiagramError, Location
 from .model import Connection, Model, PortRef
 
 
@@ -37,7 +37,9 @@ def _ports(block: Block) -> tuple[dict[str, Port], dict[str, Port]]:
     return ({p.name: p for p in block.input_ports()}, {p.name: p for p in block.output_ports()})
 
 
-def _port_error(block: Block, port: str, kind: str, names: list[str], where: Location) -> Diagnostic:
+def _port_error(
+    block: Block, port: str, kind: str, names: list[str], where: Location
+) -> Diagnostic:
     close = difflib.get_close_matches(port, names, n=2, cutoff=0.5)
     hint = f" Did you mean {', '.join(repr(c) for c in close)}?" if close else ""
     have = ", ".join(names) or "(none)"
@@ -68,28 +70,33 @@ def check_connections(model: Model) -> tuple[dict[PortRef, Connection], list[Dia
             continue
         if conn.dst in drivers:
             first = drivers[conn.dst]
-            errors.append(Diagnostic(
-                f"input '{conn.dst[0]}.{conn.dst[1]}' is connected twice: from "
-                f"'{first.src[0]}.{first.src[1]}' ({first.where}) and from "
-                f"'{conn.src[0]}.{conn.src[1]}'. An input takes one signal; add the two with a "
-                "math.sum block if that is what you mean.",
-                conn.where,
-            ))
+            errors.append(
+                Diagnostic(
+                    f"input '{conn.dst[0]}.{conn.dst[1]}' is connected twice: from "
+                    f"'{first.src[0]}.{first.src[1]}' ({first.where}) and from "
+                    f"'{conn.src[0]}.{conn.src[1]}'. An input takes one signal; add the two with a "
+                    "math.sum block if that is what you mean.",
+                    conn.where,
+                )
+            )
             continue
         drivers[conn.dst] = conn
     for name, block in model.blocks.items():
         for port in block.input_ports():
             if (name, port.name) not in drivers:
-                errors.append(Diagnostic(
-                    f"input '{port.name}' is not connected. Connect a signal to it "
-                    f"(`some_block.y -> {name}.{port.name}`), e.g. a sources.constant.",
-                    Location(model.where[name].file, model.where[name].line, name, port.name),
-                ))
+                errors.append(
+                    Diagnostic(
+                        f"input '{port.name}' is not connected. Connect a signal to it "
+                        f"(`some_block.y -> {name}.{port.name}`), e.g. a sources.constant.",
+                        Location(model.where[name].file, model.where[name].line, name, port.name),
+                    )
+                )
     return drivers, errors
 
 
-def resolve_widths(model: Model, drivers: dict[PortRef, Connection]
-                   ) -> tuple[dict[PortRef, int], list[Diagnostic]]:
+def resolve_widths(
+    model: Model, drivers: dict[PortRef, Connection]
+) -> tuple[dict[PortRef, int], list[Diagnostic]]:
     """Propagate inherited widths to a fixed point; report conflicts and unknowns."""
     widths: dict[PortRef, int] = {}
     errors: list[Diagnostic] = []
@@ -108,8 +115,12 @@ def resolve_widths(model: Model, drivers: dict[PortRef, Connection]
                         widths[(name, port)] = int(width)
                         changed = True
         # a loop of inherited widths: like Simulink, take the first open output as scalar
-        stateful = [(n, p.name) for n, b in model.blocks.items() for p in b.output_ports()
-                    if (n, p.name) not in widths and not b.direct_feedthrough().get(p.name)]
+        stateful = [
+            (n, p.name)
+            for n, b in model.blocks.items()
+            for p in b.output_ports()
+            if (n, p.name) not in widths and not b.direct_feedthrough().get(p.name)
+        ]
         if not stateful:
             break
         widths[stateful[0]] = 1
@@ -117,11 +128,15 @@ def resolve_widths(model: Model, drivers: dict[PortRef, Connection]
         where = model.where[name]
         for port in block.output_ports():
             if (name, port.name) not in widths:
-                errors.append(Diagnostic(
-                    f"cannot infer the width of output '{port.name}': it depends on inputs whose "
-                    "width is unknown (a loop of inherited widths?). Set the width on a block "
-                    "in the loop (e.g. the initial value of a delay, as a list).",
-                    Location(where.file, where.line, name, port.name)))
+                errors.append(
+                    Diagnostic(
+                        f"cannot infer the width of output '{port.name}': it depends on inputs "
+                        "whose "
+                        "width is unknown (a loop of inherited widths?). Set the width on a block "
+                        "in the loop (e.g. the initial value of a delay, as a list).",
+                        Location(where.file, where.line, name, port.name),
+                    )
+                )
         block_widths: dict[str, int] = {}
         for port in block.input_ports():
             conn = drivers.get((name, port.name))
@@ -131,10 +146,14 @@ def resolve_widths(model: Model, drivers: dict[PortRef, Connection]
             widths[(name, port.name)] = w
             block_widths[port.name] = w
             if port.width is not None and port.width != w:
-                errors.append(Diagnostic(
-                    f"width mismatch: '{conn.src[0]}.{conn.src[1]}' has width {w} but "
-                    f"'{name}.{port.name}' takes width {port.width}. Use routing.selector or "
-                    "routing.mux/demux to adapt it.", conn.where))
+                errors.append(
+                    Diagnostic(
+                        f"width mismatch: '{conn.src[0]}.{conn.src[1]}' has width {w} but "
+                        f"'{name}.{port.name}' takes width {port.width}. Use routing.selector or "
+                        "routing.mux/demux to adapt it.",
+                        conn.where,
+                    )
+                )
         if errors:
             continue
         for port in block.output_ports():
@@ -173,10 +192,14 @@ def check_units(model: Model, drivers: dict[PortRef, Connection]) -> list[Diagno
             errors.append(Diagnostic(f"unit error on {conn}: {exc}", conn.where))
             continue
         if a != b:
-            errors.append(Diagnostic(
-                f"unit mismatch: '{conn.src[0]}.{conn.src[1]}' is in {src.unit} ({a}) but "
-                f"'{conn.dst[0]}.{conn.dst[1]}' expects {dst.unit} ({b}). Connect a signal of "
-                "the right quantity, or convert it with a math.gain.", conn.where))
+            errors.append(
+                Diagnostic(
+                    f"unit mismatch: '{conn.src[0]}.{conn.src[1]}' is in {src.unit} ({a}) but "
+                    f"'{conn.dst[0]}.{conn.dst[1]}' expects {dst.unit} ({b}). Connect a signal of "
+                    "the right quantity, or convert it with a math.gain.",
+                    conn.where,
+                )
+            )
     return errors
 
 
@@ -210,13 +233,16 @@ def algebraic_loops(g: nx.DiGraph, model: Model) -> list[Diagnostic]:
             if a[0] not in blocks:
                 blocks.append(a[0])
         first = model.where[blocks[0]]
-        errors.append(Diagnostic(
-            f"algebraic loop through blocks {', '.join(blocks)}: "
-            f"{' → '.join(s for s in steps)} → (back to the start). Every block on it passes "
-            "its input straight to its output. Break it with a discrete.unit_delay (or another "
-            "block with state and no direct feedthrough, e.g. linear.first_order) on one of "
-            "these connections.",
-            Location(first.file, first.line, blocks[0])))
+        errors.append(
+            Diagnostic(
+                f"algebraic loop through blocks {', '.join(blocks)}: "
+                f"{' → '.join(s for s in steps)} → (back to the start). Every block on it passes "
+                "its input straight to its output. Break it with a discrete.unit_delay (or another "
+                "block with state and no direct feedthrough, e.g. linear.first_order) on one of "
+                "these connections.",
+                Location(first.file, first.line, blocks[0]),
+            )
+        )
     return errors
 
 
@@ -247,8 +273,9 @@ def execution_order(model: Model, g: nx.DiGraph) -> list[str]:
     return order
 
 
-def resolve_rates(model: Model, drivers: dict[PortRef, Connection], order: list[str]
-                  ) -> dict[str, SampleTime]:
+def resolve_rates(
+    model: Model, drivers: dict[PortRef, Connection], order: list[str]
+) -> dict[str, SampleTime]:
     """Inherited sample times from the inputs: continuous wins, equal discrete rates stay."""
     rates: dict[str, SampleTime] = {}
     for name, block in model.blocks.items():
@@ -305,9 +332,12 @@ def base_step(model: Model, rates: dict[str, SampleTime]) -> tuple[float, list[D
         elif discrete and not any(r.kind == "continuous" for r in rates.values()):
             h = gcd_of([v for r in discrete.values() for v in (r.period, r.offset) if v > 0])
         else:
-            return 0.0, [Diagnostic(
-                f"solver '{solver.method}' needs `step:` (the base step in s) under `solver:`",
-                Location(model.file))]
+            return 0.0, [
+                Diagnostic(
+                    f"solver '{solver.method}' needs `step:` (the base step in s) under `solver:`",
+                    Location(model.file),
+                )
+            ]
     else:
         times = [v for r in discrete.values() for v in (r.period, r.offset) if v > 0]
         if model.log.interval:
@@ -319,16 +349,25 @@ def base_step(model: Model, rates: dict[str, SampleTime]) -> tuple[float, list[D
             ratio = value / h
             if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio):
                 where = model.where[name]
-                errors.append(Diagnostic(
-                    f"discrete {what} {value:g} s is not an integer multiple of the base step "
-                    f"{h:g} s. Choose a base step that divides it (e.g. {gcd_of([value, h]):g} s) "
-                    f"or change the {what}.", Location(where.file, where.line, name)))
+                errors.append(
+                    Diagnostic(
+                        f"discrete {what} {value:g} s is not an integer multiple of the base step "
+                        f"{h:g} s. Choose a base step that divides it "
+                        f"(e.g. {gcd_of([value, h]):g} s) "
+                        f"or change the {what}.",
+                        Location(where.file, where.line, name),
+                    )
+                )
     if model.log.interval:
         ratio = model.log.interval / h
         if abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio) or round(ratio) < 1:
-            errors.append(Diagnostic(
-                f"log interval {model.log.interval:g} s is not a multiple of the base step "
-                f"{h:g} s", Location(model.file)))
+            errors.append(
+                Diagnostic(
+                    f"log interval {model.log.interval:g} s is not a multiple of the base step "
+                    f"{h:g} s",
+                    Location(model.file),
+                )
+            )
     return h, errors
 
 

@@ -47,8 +47,10 @@ def block_markdown(cls: type[Block]) -> str:
         lines += ["| parameter | type | default | unit | meaning |", "|---|---|---|---|---|"]
         for name, info in fields.items():
             unit = param_unit(cls.Params, name) or ""
-            lines.append(f"| `{name}` | {_type_name(info.annotation)} | {_default(info.default)} "
-                         f"| {unit} | {info.description or ''} |")
+            lines.append(
+                f"| `{name}` | {_type_name(info.annotation)} | {_default(info.default)} "
+                f"| {unit} | {info.description or ''} |"
+            )
         lines.append("")
     lines.append(f"*Source: {registry.source_of(cls.type_name)}*")
     lines.append("")

@@ -42,7 +42,9 @@ class Diagnostic:
 class DiagramError(BlocksimError):
     """One or more problems in a diagram; all are reported at once."""
 
-    def __init__(self, diagnostics: list[Diagnostic] | Diagnostic | str, where: Location | None = None):
+    def __init__(
+        self, diagnostics: list[Diagnostic] | Diagnostic | str, where: Location | None = None
+    ):
         if isinstance(diagnostics, str):
             diagnostics = [Diagnostic(diagnostics, where or Location())]
         elif isinstance(diagnostics, Diagnostic):

@@ -147,7 +147,7 @@ def evaluate(text: str, names: Mapping[str, Any]) -> Value:
     except (ArithmeticError, ValueError, TypeError) as exc:
         raise ExpressionError(f"'{text}' cannot be evaluated: {exc}") from None
     if isinstance(result, int | float) and not math.isfinite(result):
-        if not (text.strip() in ("inf", "-inf")):
+        if text.strip() not in ("inf", "-inf"):
             raise ExpressionError(f"'{text}' evaluates to {result}")
     return float(result) if isinstance(result, int | float) else result
 

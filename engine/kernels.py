@@ -57,7 +57,9 @@ def check_axis(name: str, axis: np.ndarray) -> None:
     """Build-time check of a breakpoint vector; raises ValueError saying what is wrong."""
     axis = np.asarray(axis, dtype=float)
     if axis.ndim != 1 or axis.shape[0] < 2:
-        raise ValueError(f"{name} must be a vector of at least 2 breakpoints, got shape {axis.shape}")
+        raise ValueError(
+            f"{name} must be a vector of at least 2 breakpoints, got shape {axis.shape}"
+        )
     if not np.all(np.isfinite(axis)):
         raise ValueError(f"{name} has non-finite breakpoints")
     bad = np.nonzero(np.diff(axis) <= 0)[0]

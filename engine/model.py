@@ -19,7 +19,7 @@ from pydantic import ValidationError
 
 from . import registry
 from .block import Block
-from .errors import DiagramError, Diagnostic, Location
+from .errors import Diagnostic, DiagramError, Location
 from .expr import ExpressionError, evaluate, evaluate_value, resolve_parameters
 from .spec import (
     BlockSpec,
@@ -118,8 +118,9 @@ def evaluate_params(
         if _is_path_field(info.annotation) and isinstance(value, str):
             out[key] = (base_dir / value).resolve()
         elif _is_text_field(info.annotation) and (
-            isinstance(value, str) or (isinstance(value, list) and value
-                                       and all(isinstance(v, str) for v in value))):
+            isinstance(value, str)
+            or (isinstance(value, list) and value and all(isinstance(v, str) for v in value))
+        ):
             out[key] = value
         elif isinstance(value, list | dict) and any(isinstance(v, dict) for v in value):
             out[key] = _lenient(value, names)
@@ -130,9 +131,14 @@ def evaluate_params(
     return out
 
 
-def _resolve_file_parameters(spec: ParameterFileSpec, file: Path, raw: Any,
-                             stack: tuple[Path, ...], overrides: dict[str, Any],
-                             strict: bool = True) -> dict[str, Any]:
+def _resolve_file_parameters(
+    spec: ParameterFileSpec,
+    file: Path,
+    raw: Any,
+    stack: tuple[Path, ...],
+    overrides: dict[str, Any],
+    strict: bool = True,
+) -> dict[str, Any]:
     """Values of a file's included sets and ``parameters:``, with ``overrides`` applied.
 
     Each included file is evaluated in its own scope with the overrides that name its
@@ -160,8 +166,13 @@ def _resolve_file_parameters(spec: ParameterFileSpec, file: Path, raw: Any,
         raise DiagramError(str(exc), Location(str(file), line)) from None
 
 
-def _included(spec: ParameterFileSpec, file: Path, raw: Any, stack: tuple[Path, ...],
-              overrides: dict[str, Any]) -> dict[str, Any]:
+def _included(
+    spec: ParameterFileSpec,
+    file: Path,
+    raw: Any,
+    stack: tuple[Path, ...],
+    overrides: dict[str, Any],
+) -> dict[str, Any]:
     values: dict[str, Any] = {}
     if isinstance(spec.include, dict):
         includes = list(spec.include.items())
@@ -171,23 +182,32 @@ def _included(spec: ParameterFileSpec, file: Path, raw: Any, stack: tuple[Path, 
         path = (file.parent / rel).resolve()
         if path in stack:
             chain = " → ".join(p.name for p in (*stack, path))
-            raise DiagramError(f"parameter files include each other in a circle: {chain}",
-                               Location(str(file), line_of(raw, ("include",))))
+            raise DiagramError(
+                f"parameter files include each other in a circle: {chain}",
+                Location(str(file), line_of(raw, ("include",))),
+            )
         sub_spec, sub_raw = load_file(path, ParameterFileSpec)
         if namespace:
             prefix = namespace + "."
-            sub_over = {k[len(prefix):]: v for k, v in overrides.items() if k.startswith(prefix)}
+            sub_over = {k[len(prefix) :]: v for k, v in overrides.items() if k.startswith(prefix)}
         else:
             sub_over = dict(overrides)
-        sub = _resolve_file_parameters(sub_spec, path, sub_raw, (*stack, path),  # type: ignore[arg-type]
-                                       sub_over, strict=False)
+        sub = _resolve_file_parameters(
+            sub_spec,
+            path,
+            sub_raw,
+            (*stack, path),  # type: ignore[arg-type]
+            sub_over,
+            strict=False,
+        )
         for key, value in sub.items():
             values[f"{namespace}.{key}" if namespace else key] = value
     return values
 
 
-def _split_overrides(overrides: dict[str, Any], blocks: dict[str, BlockSpec]
-                     ) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+def _split_overrides(
+    overrides: dict[str, Any], blocks: dict[str, BlockSpec]
+) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
     """``name=v`` → diagram parameter; ``block.param=v`` → that block's params."""
     params: dict[str, Any] = {}
     per_block: dict[str, dict[str, Any]] = {}
@@ -200,9 +220,15 @@ def _split_overrides(overrides: dict[str, Any], blocks: dict[str, BlockSpec]
     return params, per_block
 
 
-def _flatten(spec: DiagramSpec, file: Path, raw: Any, prefix: str, overrides: dict[str, Any],
-             stack: tuple[Path, ...], out: _Flat
-             ) -> tuple[dict[str, list[PortRef]], dict[str, PortRef], dict[str, Any]]:
+def _flatten(
+    spec: DiagramSpec,
+    file: Path,
+    raw: Any,
+    prefix: str,
+    overrides: dict[str, Any],
+    stack: tuple[Path, ...],
+    out: _Flat,
+) -> tuple[dict[str, list[PortRef]], dict[str, PortRef], dict[str, Any]]:
     """Inline ``spec`` into ``out``; returns inports → internal dsts, outports → src, names."""
     fname = str(file)
     param_overrides, block_overrides = _split_overrides(overrides, spec.blocks)
@@ -225,11 +251,20 @@ def _flatten(spec: DiagramSpec, file: Path, raw: Any, prefix: str, overrides: di
                 sub_spec, sub_raw = load_file(sub_path)
                 # `block.param` keys set a parameter (or the type) of one inner block:
                 # text that is not an expression stays text (e.g. a block type name)
-                values = {k: _lenient(v, names) if "." in k else evaluate_value(v, names)
-                          for k, v in raw_params.items()}
+                values = {
+                    k: _lenient(v, names) if "." in k else evaluate_value(v, names)
+                    for k, v in raw_params.items()
+                }
                 values.update(extra)
-                ins, outs, _ = _flatten(sub_spec, sub_path, sub_raw, flat + ".", values,  # type: ignore[arg-type]
-                                     (*stack, sub_path), out)
+                ins, outs, _ = _flatten(
+                    sub_spec,
+                    sub_path,
+                    sub_raw,
+                    flat + ".",
+                    values,  # type: ignore[arg-type]
+                    (*stack, sub_path),
+                    out,
+                )
             except ExpressionError as exc:
                 out.errors.append(Diagnostic(str(exc), where))
                 continue
@@ -244,7 +279,9 @@ def _flatten(spec: DiagramSpec, file: Path, raw: Any, prefix: str, overrides: di
         try:
             cls = registry.get(str(type_name or ""))
         except registry.RegistryError as exc:
-            out.errors.append(Diagnostic(str(exc), Location(fname, line_of(raw, ("blocks", bname, "type")))))
+            out.errors.append(
+                Diagnostic(str(exc), Location(fname, line_of(raw, ("blocks", bname, "type"))))
+            )
             continue
         try:
             raw_params.update(extra)
@@ -274,13 +311,20 @@ def _flatten(spec: DiagramSpec, file: Path, raw: Any, prefix: str, overrides: di
         if blk in inner_out:
             if port not in inner_out[blk]:
                 have = ", ".join(inner_out[blk]) or "(none)"
-                out.errors.append(Diagnostic(
-                    f"subsystem '{prefix}{blk}' has no outport '{port}' (outports: {have})", where))
+                out.errors.append(
+                    Diagnostic(
+                        f"subsystem '{prefix}{blk}' has no outport '{port}' (outports: {have})",
+                        where,
+                    )
+                )
                 return None
             return inner_out[blk][port]
         if blk in inner_in:
-            out.errors.append(Diagnostic(f"'{text}' is an inport of subsystem '{prefix}{blk}', "
-                                         "not an output", where))
+            out.errors.append(
+                Diagnostic(
+                    f"'{text}' is an inport of subsystem '{prefix}{blk}', not an output", where
+                )
+            )
             return None
         if not _known_block(blk, where):
             return None
@@ -295,8 +339,11 @@ def _flatten(spec: DiagramSpec, file: Path, raw: Any, prefix: str, overrides: di
         if blk in inner_in:
             if port not in inner_in[blk]:
                 have = ", ".join(inner_in[blk]) or "(none)"
-                out.errors.append(Diagnostic(
-                    f"subsystem '{prefix}{blk}' has no inport '{port}' (inports: {have})", where))
+                out.errors.append(
+                    Diagnostic(
+                        f"subsystem '{prefix}{blk}' has no inport '{port}' (inports: {have})", where
+                    )
+                )
                 return []
             return inner_in[blk][port]
         if not _known_block(blk, where):
@@ -315,9 +362,13 @@ def _flatten(spec: DiagramSpec, file: Path, raw: Any, prefix: str, overrides: di
         where = Location(fname, line_of(raw, ("connections", i)))
         parsed = parse_connection(text)
         if parsed is None:
-            out.errors.append(Diagnostic(
-                f"connection '{text}' must read `block.port -> block.port` "
-                "(several targets separated by commas)", where))
+            out.errors.append(
+                Diagnostic(
+                    f"connection '{text}' must read `block.port -> block.port` "
+                    "(several targets separated by commas)",
+                    where,
+                )
+            )
             continue
         src = src_of(parsed[0], where)
         for dst_text in parsed[1]:
@@ -341,8 +392,11 @@ def _flatten(spec: DiagramSpec, file: Path, raw: Any, prefix: str, overrides: di
     return inports, outports, names
 
 
-def build(source: str | Path | dict[str, Any], overrides: dict[str, Any] | None = None,
-          base_dir: Path | None = None) -> Model:
+def build(
+    source: str | Path | dict[str, Any],
+    overrides: dict[str, Any] | None = None,
+    base_dir: Path | None = None,
+) -> Model:
     """Load a diagram (file path or dict), inline subsystems and evaluate parameters."""
     registry.discover()
     if isinstance(source, dict):
@@ -358,14 +412,19 @@ def build(source: str | Path | dict[str, Any], overrides: dict[str, Any] | None 
             raise DiagramError(
                 f"this diagram names plugin modules ({', '.join(spec.plugins)}); importing them "
                 "runs their code. Rerun with --allow-plugins to import them.",
-                Location(str(file), line_of(raw, ("plugins",))))
+                Location(str(file), line_of(raw, ("plugins",))),
+            )
         registry.import_plugin_modules(spec.plugins)
     flat = _Flat()
     ins, _, names = _flatten(spec, file, raw, "", dict(overrides or {}), (file,), flat)
     if ins:
-        flat.errors.append(Diagnostic(
-            f"a top-level diagram cannot have inports ({', '.join(ins)}): connect those inputs "
-            "to sources, or use this file as a subsystem", Location(str(file), line_of(raw, ("inports",)))))
+        flat.errors.append(
+            Diagnostic(
+                f"a top-level diagram cannot have inports ({', '.join(ins)}): connect those inputs "
+                "to sources, or use this file as a subsystem",
+                Location(str(file), line_of(raw, ("inports",))),
+            )
+        )
     if flat.errors:
         raise DiagramError(flat.errors)
     return Model(
@@ -374,8 +433,9 @@ def build(source: str | Path | dict[str, Any], overrides: dict[str, Any] | None 
         connections=flat.connections,
         solver=spec.solver,
         log=spec.log,
-        plots=[] if spec.plot is None else
-        (spec.plot if isinstance(spec.plot, list) else [spec.plot]),
+        plots=[]
+        if spec.plot is None
+        else (spec.plot if isinstance(spec.plot, list) else [spec.plot]),
         parameters=names,
         aliases=flat.aliases,
         where=flat.where,
@@ -390,4 +450,3 @@ def allow_plugins(flag: bool) -> None:
     """Consent (from ``--allow-plugins``) to import modules a diagram names."""
     global _PLUGINS_ALLOWED
     _PLUGINS_ALLOWED = flag
-

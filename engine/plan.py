@@ -101,8 +101,10 @@ def resolve_signal(checked: Checked, name: str) -> PortRef:
         return (block, port)
     if block in model.blocks:
         outs = ", ".join(p.name for p in model.blocks[block].output_ports())
-        raise DiagramError(f"cannot log '{name}': block '{block}' has no output '{port}' "
-                           f"(outputs: {outs})", Location(model.file))
+        raise DiagramError(
+            f"cannot log '{name}': block '{block}' has no output '{port}' (outputs: {outs})",
+            Location(model.file),
+        )
     import difflib
 
     candidates = [f"{b}.{p.name}" for b, blk in model.blocks.items() for p in blk.output_ports()]
@@ -120,8 +122,13 @@ def make_plan(checked: Checked, t_end: float | None = None) -> Plan:
     log_interval = model.log.interval
     if not model.solver.fixed_step:  # ticks only for discrete hits and log points
         log_interval = log_interval or t_end / 1000
-        periods = [v for r in checked.rates.values() if r.kind == "discrete"
-                   for v in (r.period, r.offset) if v > 0]
+        periods = [
+            v
+            for r in checked.rates.values()
+            if r.kind == "discrete"
+            for v in (r.period, r.offset)
+            if v > 0
+        ]
         h = gcd_of([*periods, log_interval])
     names = list(model.blocks)
     sig_start: dict[PortRef, int] = {}
@@ -155,18 +162,27 @@ def make_plan(checked: Checked, t_end: float | None = None) -> Plan:
             record = block.record()
         except (ValueError, OSError) as exc:
             where = model.where[name]
-            raise DiagramError(f"block '{name}' ({block.type_name}): {exc}",
-                               Location(where.file, where.line, name)) from None
-        blocks.append(BlockPlan(
-            index=i, name=name, block=block, kind=kind,
-            period=_ticks(rate.period, h) if kind == "discrete" else 1,
-            offset=_ticks(rate.offset, h) if kind == "discrete" else 0,
-            in_idx=np.asarray(in_idx, dtype=np.int64), y=(y0, y1),
-            x=(nx_, nx_ + ncs), z=(nz_, nz_ + nds), record=record,
-            has_output=block.output is not None and y1 > y0,
-            has_derivative=block.derivative is not None and ncs > 0,
-            has_update=block.update is not None,
-        ))
+            raise DiagramError(
+                f"block '{name}' ({block.type_name}): {exc}", Location(where.file, where.line, name)
+            ) from None
+        blocks.append(
+            BlockPlan(
+                index=i,
+                name=name,
+                block=block,
+                kind=kind,
+                period=_ticks(rate.period, h) if kind == "discrete" else 1,
+                offset=_ticks(rate.offset, h) if kind == "discrete" else 0,
+                in_idx=np.asarray(in_idx, dtype=np.int64),
+                y=(y0, y1),
+                x=(nx_, nx_ + ncs),
+                z=(nz_, nz_ + nds),
+                record=record,
+                has_output=block.output is not None and y1 > y0,
+                has_derivative=block.derivative is not None and ncs > 0,
+                has_update=block.update is not None,
+            )
+        )
         nx_ += ncs
         nz_ += nds
     order = [names.index(n) for n in checked.order]
@@ -181,13 +197,19 @@ def make_plan(checked: Checked, t_end: float | None = None) -> Plan:
             columns.append(sname if w == 1 else f"{sname}[{k}]")
             idx.append(start + k)
     return Plan(
-        checked=checked, blocks=blocks, order=order,
+        checked=checked,
+        blocks=blocks,
+        order=order,
         minor=[i for i in order if blocks[i].kind == "continuous" and blocks[i].has_output],
         derivs=[i for i in unique if blocks[i].has_derivative],
         updates=[i for i in unique if blocks[i].has_update],
         n_sig=n_sig,
         x0=np.concatenate(x_parts) if x_parts else np.zeros(0),
         z0=np.concatenate(z_parts) if z_parts else np.zeros(0),
-        h=h, n_steps=max(1, math.ceil(t_end / h - 1e-9)), log_every=max(1, log_every),
-        log_columns=columns, log_idx=np.asarray(idx, dtype=np.int64), signal_owner=owner,
+        h=h,
+        n_steps=max(1, math.ceil(t_end / h - 1e-9)),
+        log_every=max(1, log_every),
+        log_columns=columns,
+        log_idx=np.asarray(idx, dtype=np.int64),
+        signal_owner=owner,
     )

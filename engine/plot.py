@@ -39,8 +39,13 @@ def default_spec(res: Results, signals: Sequence[str] | None = None) -> PlotSpec
     return PlotSpec(panels=[PlotPanel(signals=[n]) for n in names])
 
 
-def plot(res: Results, path: str | Path, spec: PlotSpec | None = None,
-         signals: Sequence[str] | None = None, title: str = "") -> Path:
+def plot(
+    res: Results,
+    path: str | Path,
+    spec: PlotSpec | None = None,
+    signals: Sequence[str] | None = None,
+    title: str = "",
+) -> Path:
     """Draw ``spec`` (or one panel per signal) against time and save it to ``path``."""
     spec = spec or default_spec(res, signals)
     missing = [s for p in spec.panels for s in p.signals if s not in res]

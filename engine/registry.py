@@ -20,8 +20,6 @@ ENTRY_POINT_GROUP = "blocksim.blocks"
 _REGISTRY: dict[str, type[Block]] = {}
 _SOURCES: dict[str, str] = {}
 _discovered = False
-_current_source: str | None = None
-_current_module: str | None = None
 
 
 class RegistryError(BlocksimError):
@@ -32,14 +30,12 @@ def register(type_name: str) -> Callable[[type[Block]], type[Block]]:
     """Class decorator: make ``cls`` available in diagrams as ``type: <type_name>``."""
 
     def decorate(cls: type[Block]) -> type[Block]:
-        # a library importing another while it loads must not claim the other's blocks
-        own = _current_module is None or cls.__module__.startswith(_current_module)
-        source = (_current_source if own else None) or cls.__module__
-        origin = f"{cls.__module__}.{cls.__qualname__} (from {source})"
+        origin = f"{cls.__module__}.{cls.__qualname__}"
         if type_name in _REGISTRY and _REGISTRY[type_name] is not cls:
             raise RegistryError(
-                f"block type '{type_name}' is registered twice: by {_SOURCES[type_name]} "
-                f"and by {origin}. Rename one of them or uninstall one of the plugins."
+                f"block type '{type_name}' is registered twice: by "
+                f"{_describe(_SOURCES[type_name])} "
+                f"and by {_describe(origin)}. Rename one of them or uninstall one of the plugins."
             )
         cls.type_name = type_name
         _REGISTRY[type_name] = cls
@@ -49,11 +45,23 @@ def register(type_name: str) -> Callable[[type[Block]], type[Block]]:
     return decorate
 
 
+def _describe(origin: str) -> str:
+    """``module.Class`` → that plus the entry point (and distribution) it came through."""
+    best: EntryPoint | None = None
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        module = ep.value.split(":")[0]
+        if (origin == module or origin.startswith(module + ".")) and (
+            best is None or len(module) > len(best.value)
+        ):
+            best = ep
+    if best is None:
+        return origin
+    dist = getattr(best.dist, "name", None) or "unknown distribution"
+    return f"{origin} (entry point '{best.name}' of {dist})"
+
+
 def _load(ep: EntryPoint) -> None:
-    global _current_source, _current_module
     dist = getattr(ep.dist, "name", None) or "unknown distribution"
-    _current_source = f"entry point '{ep.name}' of {dist}"
-    _current_module = ep.value.split(":")[0]
     try:
         ep.load()
     except RegistryError:
@@ -63,8 +71,6 @@ def _load(ep: EntryPoint) -> None:
             f"cannot import block library '{ep.value}' (entry point '{ep.name}' of {dist}): "
             f"{type(exc).__name__}: {exc}"
         ) from exc
-    finally:
-        _current_source = _current_module = None
 
 
 def discover(eps: Iterable[EntryPoint] | None = None) -> None:
@@ -83,14 +89,10 @@ def import_plugin_modules(modules: Iterable[str]) -> list[str]:
     """Import modules a diagram names (only after the user consented on the CLI)."""
     imported = []
     for name in modules:
-        global _current_source
-        _current_source = f"plugin module '{name}'"
         try:
             importlib.import_module(name)
         except ImportError as exc:
             raise RegistryError(f"cannot import plugin module '{name}': {exc}") from exc
-        finally:
-            _current_source = None
         imported.append(name)
     return imported
 
@@ -114,5 +116,6 @@ def all_types() -> dict[str, type[Block]]:
 
 
 def source_of(type_name: str) -> str:
+    """Where a block type comes from: class, and the entry point that provides it."""
     discover()
-    return _SOURCES[type_name]
+    return _describe(_SOURCES[type_name])

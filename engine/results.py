@@ -75,7 +75,8 @@ class Results:
         writer = _WRITERS.get(path.suffix.lower())
         if writer is None:
             raise BlocksimError(
-                f"unknown results format '{path.suffix}' for {path}; use one of {', '.join(FORMATS)}"
+                f"unknown results format '{path.suffix}' for {path}; "
+                f"use one of {', '.join(FORMATS)}"
             )
         path.parent.mkdir(parents=True, exist_ok=True)
         meta = {**self.metadata, "status": self.status, "message": self.message}
@@ -106,8 +107,13 @@ def _write_csv(res: Results, tmp: Path, meta: dict) -> None:
 
 def _write_npz(res: Results, tmp: Path, meta: dict) -> None:
     with open(tmp, "wb") as fh:
-        np.savez_compressed(fh, time=res.time, data=res.data, columns=np.array(res.columns),
-                            metadata=np.array(json.dumps(meta, default=str)))
+        np.savez_compressed(
+            fh,
+            time=res.time,
+            data=res.data,
+            columns=np.array(res.columns),
+            metadata=np.array(json.dumps(meta, default=str)),
+        )
 
 
 def _write_parquet(res: Results, tmp: Path, meta: dict) -> None:
@@ -115,7 +121,9 @@ def _write_parquet(res: Results, tmp: Path, meta: dict) -> None:
         import pyarrow as pa
         import pyarrow.parquet as pq
     except ImportError:
-        raise BlocksimError("Parquet output needs pyarrow: pip install 'blocksim[parquet]'") from None
+        raise BlocksimError(
+            "Parquet output needs pyarrow: pip install 'blocksim[parquet]'"
+        ) from None
     arrays = {"time": res.time, **{c: res.data[:, i] for i, c in enumerate(res.columns)}}
     table = pa.table(arrays).replace_schema_metadata({"blocksim": json.dumps(meta, default=str)})
     pq.write_table(table, tmp)
@@ -166,15 +174,20 @@ def read(path: str | Path) -> Results:
     if suffix == ".npz":
         with np.load(path) as f:
             meta = json.loads(str(f["metadata"]))
-            return Results(f["time"], f["data"], [str(c) for c in f["columns"]], meta,
-                           meta.get("status", "ok"))
+            return Results(
+                f["time"], f["data"], [str(c) for c in f["columns"]], meta, meta.get("status", "ok")
+            )
     if suffix == ".parquet":
         import pyarrow.parquet as pq
 
         table = pq.read_table(path)
         meta = json.loads(table.schema.metadata[b"blocksim"])
         cols = [c for c in table.column_names if c != "time"]
-        data = np.column_stack([table[c].to_numpy() for c in cols]) if cols else np.zeros((len(table), 0))
+        data = (
+            np.column_stack([table[c].to_numpy() for c in cols])
+            if cols
+            else np.zeros((len(table), 0))
+        )
         return Results(table["time"].to_numpy(), data, cols, meta, meta.get("status", "ok"))
     if suffix == ".mat":
         from scipy.io import loadmat

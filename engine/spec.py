@@ -24,7 +24,7 @@ from pydantic import (
     model_validator,
 )
 
-from .errors import DiagramError, Diagnostic, Location
+from .errors import Diagnostic, DiagramError, Location
 from .yamlio import LineDict, line_of, load_yaml
 
 SCHEMA_VERSION = 1

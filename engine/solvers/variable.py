@@ -34,8 +34,15 @@ def _event_ticks(it: Interpreter) -> np.ndarray:
     return np.array(sorted(ticks), dtype=np.int64)
 
 
-def run_variable(it: Interpreter, rec: Recorder, method: str, rtol: float, atol: float,
-                 max_step: float | None, progress: Progress | None = None) -> dict[str, int]:
+def run_variable(
+    it: Interpreter,
+    rec: Recorder,
+    method: str,
+    rtol: float,
+    atol: float,
+    max_step: float | None,
+    progress: Progress | None = None,
+) -> dict[str, int]:
     plan = it.plan
     h, every = plan.h, plan.log_every
     stats = {"nfev": 0, "segments": 0}
@@ -61,12 +68,23 @@ def run_variable(it: Interpreter, rec: Recorder, method: str, rtol: float, atol:
         if it.x.size:
             t_eval = np.array([j * h for j in inner] + [k_next * h])
             kwargs = {"max_step": max_step} if max_step else {}
-            sol = solve_ivp(rhs, (t, k_next * h), it.x, method=method, t_eval=t_eval,
-                            rtol=rtol, atol=atol, **kwargs)
+            sol = solve_ivp(
+                rhs,
+                (t, k_next * h),
+                it.x,
+                method=method,
+                t_eval=t_eval,
+                rtol=rtol,
+                atol=atol,
+                **kwargs,
+            )
             stats["nfev"] += sol.nfev
             if sol.status < 0:
-                raise SimulationError(f"solver {method} failed at t ≈ {sol.t[-1] if sol.t.size else t:.9g} s: "
-                                      f"{sol.message}", float(sol.t[-1]) if sol.t.size else t)
+                raise SimulationError(
+                    f"solver {method} failed at t ≈ {sol.t[-1] if sol.t.size else t:.9g} s: "
+                    f"{sol.message}",
+                    float(sol.t[-1]) if sol.t.size else t,
+                )
             states = sol.y.T
         else:
             states = np.zeros((len(inner) + 1, 0))

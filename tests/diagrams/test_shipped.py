@@ -4,10 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import blocksim
 import numpy as np
 import pytest
-
-import blocksim
 from blocksim.yamlio import load_yaml
 
 DIAGRAMS = Path(__file__).parents[2] / "diagrams"
@@ -32,8 +31,11 @@ def test_diagram_runs(path):
 
 
 def test_wltc_distance_matches_the_cycle():
-    res = blocksim.run(DIAGRAMS / "examples" / "drive_cycle_wltc.yaml",
-                       overrides={"tau_d": 0.5}, solver={"method": "heun", "step": 0.25})
+    res = blocksim.run(
+        DIAGRAMS / "examples" / "drive_cycle_wltc.yaml",
+        overrides={"tau_d": 0.5},
+        solver={"method": "heun", "step": 0.25},
+    )
     # README of the shipped cycles: 23.266 km (trapezoidal integral)
     assert res["distance.y"][-1] == pytest.approx(23266, rel=1e-4)
     traction, braking = res["energy.y"][-1]

@@ -3,9 +3,8 @@
 import subprocess
 import sys
 
-import numpy as np
-
 import blocksim
+import numpy as np
 from blocksim import registry
 
 

@@ -38,54 +38,111 @@ def test_yaml_syntax_error(write, run_cli):
 
 
 def test_unknown_key_with_suggestion(write, run_cli):
-    err = check_fails(write, run_cli, LAG.replace("solver:", "solvr:"),
-                      "d.yaml:9", "unknown key 'solvr'", "Did you mean 'solver'")
+    err = check_fails(
+        write,
+        run_cli,
+        LAG.replace("solver:", "solvr:"),
+        "d.yaml:9",
+        "unknown key 'solvr'",
+        "Did you mean 'solver'",
+    )
     assert "Allowed here" in err
 
 
 def test_unknown_key_in_block(write, run_cli):
-    check_fails(write, run_cli, LAG.replace("{type: linear.first_order,", "{typ: linear.first_order,"),
-                "d.yaml:6", "unknown key 'blocks.lag.typ'", "Did you mean 'type'")
+    check_fails(
+        write,
+        run_cli,
+        LAG.replace("{type: linear.first_order,", "{typ: linear.first_order,"),
+        "d.yaml:6",
+        "unknown key 'blocks.lag.typ'",
+        "Did you mean 'type'",
+    )
 
 
 def test_unknown_block_type(write, run_cli):
-    check_fails(write, run_cli, LAG.replace("linear.first_order", "linear.frist_order"),
-                "d.yaml:6", "unknown block type 'linear.frist_order'",
-                "Did you mean 'linear.first_order'")
+    check_fails(
+        write,
+        run_cli,
+        LAG.replace("linear.first_order", "linear.frist_order"),
+        "d.yaml:6",
+        "unknown block type 'linear.frist_order'",
+        "Did you mean 'linear.first_order'",
+    )
 
 
 def test_missing_parameter(write, run_cli):
-    check_fails(write, run_cli, LAG.replace("params: {tau: tau}", "params: {}"),
-                "d.yaml:6", "block 'lag'", "missing", "tau")
+    check_fails(
+        write,
+        run_cli,
+        LAG.replace("params: {tau: tau}", "params: {}"),
+        "d.yaml:6",
+        "block 'lag'",
+        "missing",
+        "tau",
+    )
 
 
 def test_wrong_typed_parameter(write, run_cli):
-    check_fails(write, run_cli, LAG.replace("{t_step: 0.1,", "{t_step: [0.1, 0.2],"),
-                "d.yaml:5", "block 'src'", "t_step")
+    check_fails(
+        write,
+        run_cli,
+        LAG.replace("{t_step: 0.1,", "{t_step: [0.1, 0.2],"),
+        "d.yaml:5",
+        "block 'src'",
+        "t_step",
+    )
 
 
 @pytest.mark.parametrize("value, needle", [("-0.5", "positive"), (".inf", "finite")])
 def test_non_finite_or_negative(write, run_cli, value, needle):
-    check_fails(write, run_cli, LAG.replace("  tau: 0.5", f"  tau: {value}"),
-                "d.yaml:6", "block 'lag'", "tau", needle)
+    check_fails(
+        write,
+        run_cli,
+        LAG.replace("  tau: 0.5", f"  tau: {value}"),
+        "d.yaml:6",
+        "block 'lag'",
+        "tau",
+        needle,
+    )
 
 
 def test_unknown_port(write, run_cli):
-    check_fails(write, run_cli, LAG.replace("src.y -> lag.u", "src.y -> lag.in"),
-                "d.yaml:8", "block 'lag' (linear.first_order) has no input 'in'", "Its inputs: u")
+    check_fails(
+        write,
+        run_cli,
+        LAG.replace("src.y -> lag.u", "src.y -> lag.in"),
+        "d.yaml:8",
+        "block 'lag' (linear.first_order) has no input 'in'",
+        "Its inputs: u",
+    )
 
 
 def test_unconnected_input(write, run_cli):
-    check_fails(write, run_cli, LAG.replace("  - src.y -> lag.u\n", ""),
-                "d.yaml:6", "block 'lag', port 'u'", "not connected")
+    check_fails(
+        write,
+        run_cli,
+        LAG.replace("  - src.y -> lag.u\n", ""),
+        "d.yaml:6",
+        "block 'lag', port 'u'",
+        "not connected",
+    )
 
 
 def test_input_connected_twice(write, run_cli):
     text = LAG.replace("  - src.y -> lag.u\n", "  - src.y -> lag.u\n  - src2.y -> lag.u\n")
-    text = text.replace("connections:", "  src2: {type: sources.constant, params: {value: 1.0}}\n"
-                        "connections:")
-    check_fails(write, run_cli, text, "d.yaml:10", "input 'lag.u' is connected twice",
-                "from 'src.y'", "from 'src2.y'")
+    text = text.replace(
+        "connections:", "  src2: {type: sources.constant, params: {value: 1.0}}\nconnections:"
+    )
+    check_fails(
+        write,
+        run_cli,
+        text,
+        "d.yaml:10",
+        "input 'lag.u' is connected twice",
+        "from 'src.y'",
+        "from 'src2.y'",
+    )
 
 
 def test_width_mismatch(write, run_cli):
@@ -98,8 +155,15 @@ def test_width_mismatch(write, run_cli):
       - v.y -> clarke.x_abc
     solver: {method: euler, step: 1.0e-3, t_end: 0.01}
     """
-    check_fails(write, run_cli, text, "d.yaml:6", "width mismatch", "'v.y' has width 2",
-                "'clarke.x_abc' takes width 3")
+    check_fails(
+        write,
+        run_cli,
+        text,
+        "d.yaml:6",
+        "width mismatch",
+        "'v.y' has width 2",
+        "'clarke.x_abc' takes width 3",
+    )
 
 
 def test_unit_mismatch(write, run_cli):
@@ -107,14 +171,23 @@ def test_unit_mismatch(write, run_cli):
     blocksim: 1
     blocks:
       v: {type: sources.constant, params: {value: [0.0, 0.0]}}
-      m: {type: electrical.pmsm_linear, params: {p: 4, R_s: 0.0267, psi_f: 0.064, L_d: 0.46e-3, L_q: 1.3e-3}}
+      m:
+        type: electrical.pmsm_linear
+        params: {p: 4, R_s: 0.0267, psi_f: 0.064, L_d: 0.46e-3, L_q: 1.3e-3}
     connections:
       - v.y -> m.v_ab
       - m.T_e -> m.w_M
     solver: {method: euler, step: 1.0e-5, t_end: 1.0e-4}
     """
-    check_fails(write, run_cli, text, "d.yaml:7", "unit mismatch", "'m.T_e' is in N*m",
-                "'m.w_M' expects rad/s")
+    check_fails(
+        write,
+        run_cli,
+        text,
+        "d.yaml:9",
+        "unit mismatch",
+        "'m.T_e' is in N*m",
+        "'m.w_M' expects rad/s",
+    )
 
 
 LOOP = """\
@@ -132,8 +205,17 @@ solver: {method: euler, step: 0.1, t_end: 1.0}
 
 
 def test_algebraic_loop_is_named(write, run_cli):
-    err = check_fails(write, run_cli, LOOP, "algebraic loop through blocks", "sum", "gain",
-                      "sum.y → gain.u", "gain.y → sum.u2", "discrete.unit_delay")
+    check_fails(
+        write,
+        run_cli,
+        LOOP,
+        "algebraic loop through blocks",
+        "sum",
+        "gain",
+        "sum.y → gain.u",
+        "gain.y → sum.u2",
+        "discrete.unit_delay",
+    )
     path = write("d.yaml", LOOP)
     code, _, err_run = run_cli("run", path, "-o", path.with_suffix(".csv"))
     assert code == 2 and "algebraic loop" in err_run
@@ -141,8 +223,9 @@ def test_algebraic_loop_is_named(write, run_cli):
 
 def test_loop_broken_by_unit_delay_runs(write, run_cli):
     text = LOOP.replace("  - gain.y -> sum.u2", "  - gain.y -> delay.u\n  - delay.y -> sum.u2")
-    text = text.replace("connections:", "  delay: {type: discrete.unit_delay, params: {Ts: 0.1}}\n"
-                        "connections:")
+    text = text.replace(
+        "connections:", "  delay: {type: discrete.unit_delay, params: {Ts: 0.1}}\nconnections:"
+    )
     path = write("d.yaml", text)
     code, out, err = run_cli("run", path, "-o", path.with_suffix(".csv"))
     assert code == 0, err
@@ -155,16 +238,28 @@ def test_loop_broken_by_unit_delay_runs(write, run_cli):
 
 def test_period_not_multiple_of_base_step(write, run_cli):
     text = LOOP.replace("  - gain.y -> sum.u2", "  - gain.y -> delay.u\n  - delay.y -> sum.u2")
-    text = text.replace("connections:", "  delay: {type: discrete.unit_delay, params: {Ts: 0.25}}\n"
-                        "connections:")
-    check_fails(write, run_cli, text, "block 'delay'", "period 0.25 s is not an integer multiple "
-                "of the base step 0.1 s", "0.05")
+    text = text.replace(
+        "connections:", "  delay: {type: discrete.unit_delay, params: {Ts: 0.25}}\nconnections:"
+    )
+    check_fails(
+        write,
+        run_cli,
+        text,
+        "block 'delay'",
+        "period 0.25 s is not an integer multiple of the base step 0.1 s",
+        "0.05",
+    )
 
 
 @pytest.mark.parametrize("t_end", ["0.0", "-1.0"])
 def test_t_end_not_positive(write, run_cli, t_end):
-    check_fails(write, run_cli, LAG.replace("t_end: 1.0", f"t_end: {t_end}"),
-                "d.yaml:9", "t_end must be positive")
+    check_fails(
+        write,
+        run_cli,
+        LAG.replace("t_end: 1.0", f"t_end: {t_end}"),
+        "d.yaml:9",
+        "t_end must be positive",
+    )
 
 
 def test_t_end_on_command_line(write, run_cli):
@@ -173,13 +268,26 @@ def test_t_end_on_command_line(write, run_cli):
 
 
 def test_expression_unknown_name(write, run_cli):
-    check_fails(write, run_cli, LAG.replace("params: {tau: tau}", "params: {tau: 2*tua}"),
-                "d.yaml:6", "block 'lag'", "unknown name 'tua'", "Did you mean 'tau'")
+    check_fails(
+        write,
+        run_cli,
+        LAG.replace("params: {tau: tau}", "params: {tau: 2*tua}"),
+        "d.yaml:6",
+        "block 'lag'",
+        "unknown name 'tua'",
+        "Did you mean 'tau'",
+    )
 
 
 def test_expression_forbidden_construct(write, run_cli):
-    check_fails(write, run_cli, LAG.replace("  tau: 0.5", "  tau: \"__import__('os')\""),
-                "d.yaml:3", "parameter 'tau'", "not allowed")
+    check_fails(
+        write,
+        run_cli,
+        LAG.replace("  tau: 0.5", "  tau: \"__import__('os')\""),
+        "d.yaml:3",
+        "parameter 'tau'",
+        "not allowed",
+    )
 
 
 def test_subsystem_including_itself(write, run_cli):
@@ -189,14 +297,27 @@ def test_subsystem_including_itself(write, run_cli):
       inner: {subsystem: self.yaml}
     outports: {y: inner.y}
     """
-    check_fails(write, run_cli, text, "self.yaml:3", "subsystem includes itself",
-                "self.yaml → self.yaml", name="self.yaml")
+    check_fails(
+        write,
+        run_cli,
+        text,
+        "self.yaml:3",
+        "subsystem includes itself",
+        "self.yaml → self.yaml",
+        name="self.yaml",
+    )
 
 
 def test_subsystem_circle_through_two_files(write, run_cli):
     write("b.yaml", "blocksim: 1\nblocks:\n  a: {subsystem: a.yaml}\n")
-    check_fails(write, run_cli, "blocksim: 1\nblocks:\n  b: {subsystem: b.yaml}\n",
-                "subsystem includes itself", "a.yaml → b.yaml → a.yaml", name="a.yaml")
+    check_fails(
+        write,
+        run_cli,
+        "blocksim: 1\nblocks:\n  b: {subsystem: b.yaml}\n",
+        "subsystem includes itself",
+        "a.yaml → b.yaml → a.yaml",
+        name="a.yaml",
+    )
 
 
 def test_table_with_non_monotonic_breakpoints(write, run_cli):
@@ -217,8 +338,14 @@ def test_missing_schema_version(write, run_cli):
 
 
 def test_unknown_solver(write, run_cli):
-    check_fails(write, run_cli, LAG.replace("method: rk4", "method: rk5"),
-                "d.yaml:9", "unknown solver 'rk5'", "rk4")
+    check_fails(
+        write,
+        run_cli,
+        LAG.replace("method: rk4", "method: rk5"),
+        "d.yaml:9",
+        "unknown solver 'rk5'",
+        "rk4",
+    )
 
 
 def test_unknown_override(write, run_cli):

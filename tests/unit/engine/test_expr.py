@@ -1,7 +1,6 @@
 import math
 
 import pytest
-
 from blocksim.expr import ExpressionError, evaluate, names_in, resolve_parameters
 
 
@@ -19,16 +18,19 @@ def test_lists_and_dotted_names():
     assert names_in("machine.L_d * a + sin(pi)") == {"machine.L_d", "a"}
 
 
-@pytest.mark.parametrize("text, needle", [
-    ("__import__('os')", "not allowed"),
-    ("open('x')", "function 'open' is not allowed"),
-    ("x.__class__", "unknown name 'x.__class__'"),
-    ("(lambda: 1)()", "not allowed"),
-    ("[i for i in [1]]", "ListComp is not allowed"),
-    ("'text'", "only numbers"),
-    ("a[0]", "Subscript is not allowed"),
-    ("1 +", "not a valid expression"),
-])
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("__import__('os')", "not allowed"),
+        ("open('x')", "function 'open' is not allowed"),
+        ("x.__class__", "unknown name 'x.__class__'"),
+        ("(lambda: 1)()", "not allowed"),
+        ("[i for i in [1]]", "ListComp is not allowed"),
+        ("'text'", "only numbers"),
+        ("a[0]", "Subscript is not allowed"),
+        ("1 +", "not a valid expression"),
+    ],
+)
 def test_forbidden_constructs(text, needle):
     with pytest.raises(ExpressionError) as err:
         evaluate(text, {"a": [1.0]})

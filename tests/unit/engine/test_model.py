@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import pytest
-
 import blocksim
+import pytest
 from blocksim import DiagramError
 
 MACHINE = """\
@@ -46,8 +45,10 @@ def test_parameter_file_in_a_namespace(write):
     assert checked.model.blocks["lag"].params.tau == pytest.approx(1.3e-3 / 0.0267)
 
 
-@pytest.mark.parametrize("include, key", [("[params/machine.yaml]", "R_s"),
-                                          ("{machine: params/machine.yaml}", "machine.R_s")])
+@pytest.mark.parametrize(
+    "include, key",
+    [("[params/machine.yaml]", "R_s"), ("{machine: params/machine.yaml}", "machine.R_s")],
+)
 def test_override_of_an_included_parameter_propagates(write, include, key):
     write("params/machine.yaml", MACHINE)
     tau = "machine.tau_q" if key.startswith("machine") else "tau_q"
@@ -75,7 +76,9 @@ outports: {y: lag.y}
 
 def test_subsystem_instances_and_overrides(write):
     write("sub.yaml", SUB)
-    d = write("d.yaml", """\
+    d = write(
+        "d.yaml",
+        """\
     blocksim: 1
     blocks:
       u: {type: sources.constant, params: {value: 1.0}}
@@ -85,7 +88,8 @@ def test_subsystem_instances_and_overrides(write):
       - u.y -> left.u, right.u
     solver: {method: rk4, step: 1.0e-3, t_end: 0.01}
     log: {signals: [left.y, right.lag.y]}
-    """)
+    """,
+    )
     checked = blocksim.load(d)
     assert set(checked.model.blocks) == {"u", "left.lag", "right.lag"}
     assert checked.model.blocks["right.lag"].params.tau == 0.5
@@ -99,21 +103,26 @@ def test_subsystem_instances_and_overrides(write):
 
 def test_unknown_subsystem_port(write):
     write("sub.yaml", SUB)
-    d = write("d.yaml", """\
+    d = write(
+        "d.yaml",
+        """\
     blocksim: 1
     blocks:
       u: {type: sources.constant, params: {value: 1.0}}
       left: {subsystem: sub.yaml}
     connections:
       - u.y -> left.x
-    """)
+    """,
+    )
     with pytest.raises(DiagramError, match="d.yaml:6: subsystem 'left' has no inport 'x'"):
         blocksim.load(d)
 
 
 def test_instance_swaps_a_block_type(write):
     write("sub.yaml", SUB)
-    d = write("d.yaml", """\
+    d = write(
+        "d.yaml",
+        """\
     blocksim: 1
     blocks:
       u: {type: sources.constant, params: {value: 1.0}}
@@ -122,12 +131,21 @@ def test_instance_swaps_a_block_type(write):
     connections:
       - u.y -> a.u, b.u
     solver: {method: rk4, step: 1.0e-3, t_end: 0.01}
-    """)
+    """,
+    )
     with pytest.raises(DiagramError, match="block 'b.lag' .linear.integrator.*tau"):
         blocksim.load(d)  # the integrator has no tau: its params are checked as usual
-    d2 = write("d2.yaml", d.read_text().replace(", lag.tau: null", ""). replace(
-        "sub.yaml, params", "sub2.yaml, params"))
-    write("sub2.yaml", SUB.replace("params: {tau: tau}", "params: {}").replace(
-        "type: linear.first_order", "type: linear.integrator"))
+    d2 = write(
+        "d2.yaml",
+        d.read_text()
+        .replace(", lag.tau: null", "")
+        .replace("sub.yaml, params", "sub2.yaml, params"),
+    )
+    write(
+        "sub2.yaml",
+        SUB.replace("params: {tau: tau}", "params: {}").replace(
+            "type: linear.first_order", "type: linear.integrator"
+        ),
+    )
     checked = blocksim.load(d2, overrides={"b.lag.type": "linear.first_order", "b.lag.tau": 0.5})
     assert checked.model.blocks["b.lag"].type_name == "linear.first_order"

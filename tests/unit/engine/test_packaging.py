@@ -18,8 +18,11 @@ def test_packages_list_matches_folder_tree():
         for init in (ROOT / folder).rglob("__init__.py"):
             rel = init.parent.relative_to(ROOT / folder)
             name = ".".join([package, *rel.parts]) if rel.parts else package
-            if not any(name.startswith(p + ".") for p in mapping if p != package and
-                       p.startswith(package + ".")):
+            if not any(
+                name.startswith(p + ".")
+                for p in mapping
+                if p != package and p.startswith(package + ".")
+            ):
                 found.add(name)
     assert found == listed, f"missing from pyproject: {found - listed}; stale: {listed - found}"
 
@@ -39,8 +42,10 @@ def test_cycles_shipped_as_package_data():
 
     cycles = files("blocksim.data") / "cycles"
     assert (cycles / "wltc_class3b.csv").is_file()
-    assert "provenance" in (cycles / "README.md").read_text().lower() or \
-        "taken from" in (cycles / "README.md").read_text()
+    assert (
+        "provenance" in (cycles / "README.md").read_text().lower()
+        or "taken from" in (cycles / "README.md").read_text()
+    )
 
 
 def test_block_reference_is_fresh():
@@ -48,4 +53,5 @@ def test_block_reference_is_fresh():
 
     path = ROOT / "docs" / "blocks.md"
     assert path.read_text() == reference_markdown(), (
-        "docs/blocks.md is stale: run `blocksim docs -o docs/blocks.md`")
+        "docs/blocks.md is stale: run `blocksim docs -o docs/blocks.md`"
+    )

@@ -7,7 +7,6 @@ import types
 from importlib.metadata import EntryPoint
 
 import pytest
-
 from blocksim import Block, register, registry
 
 
@@ -29,7 +28,9 @@ def clean_registry(monkeypatch):
 
 
 def test_builtins_come_through_entry_points():
-    assert "entry point 'core'" in registry.source_of("math.gain")
+    assert "entry point 'core' of blocksim" in registry.source_of("math.gain")
+    # attribution does not depend on which library imported which first
+    assert "entry point 'electrical'" in registry.source_of("electrical.pmsm_flux_map")
 
 
 def test_entry_point_registration(clean_registry, monkeypatch):
@@ -37,7 +38,7 @@ def test_entry_point_registration(clean_registry, monkeypatch):
     monkeypatch.setattr(EntryPoint, "load", lambda self: _module("fake_plugin_a_mod", "fake.one"))
     registry.discover([ep])
     assert registry.get("fake.one").__doc__ == "A test block."
-    assert "entry point 'fake'" in registry.source_of("fake.one")
+    assert registry.source_of("fake.one").startswith("fake_plugin_a_mod.B")
 
 
 def test_duplicate_names_both_sources(clean_registry):

@@ -11,9 +11,8 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from pydantic import PositiveFloat
-
 from blocksim import Block, BlockParams, Param, Port, register
+from pydantic import PositiveFloat
 
 
 class AeroDragRecord(NamedTuple):
