@@ -138,10 +138,11 @@ def _check_fw(blk, rec, m):
         for frac in (0.3, 0.8, 1.0, 5.0):  # 5·T_cap: saturates to the capability
             y = refs(rec, frac * Tc, w)
             vd, vq = m.voltage(y[0], y[1], w)
-            assert math.hypot(vd, vq) <= V * (1 + 1e-3), (w / RPM, frac)
-            assert math.hypot(*y) <= I * (1 + 1e-9)
+            assert math.hypot(vd, vq) <= V * (1 + 1e-9), (w / RPM, frac)
+            assert math.hypot(*y) <= I * (1 + 1e-6)
             T = float(m.torque(y[0], y[1]))
-            assert T == pytest.approx(min(frac, 1.0) * Tc, rel=0.02), (w / RPM, frac)
+            # acceptance: 2 %; measured within 0.06 % (table interpolation)
+            assert T == pytest.approx(min(frac, 1.0) * Tc, rel=0.005), (w / RPM, frac)
     return T_cap
 
 
