@@ -285,6 +285,9 @@ def _flatten(
             continue
         try:
             raw_params.update(extra)
+            # `null` from an instance drops a parameter the (swapped) type does not take
+            raw_params = {k: v for k, v in raw_params.items()
+                          if not (v is None and k in extra and k not in cls.Params.model_fields)}
             values = evaluate_params(cls, raw_params, names, file.parent)
             params = cls.Params.model_validate(values)
         except ExpressionError as exc:

@@ -58,12 +58,12 @@ class DCLinkRecord(NamedTuple):
 
 
 def dc_link_output(t, x, z, u, p, y):
-    if p.ideal:  # stiff source: no L_dc, no C_dc (see the class docstring)
-        y[0] = p.E - (p.R_dc + p.R_c) * u[0]
+    if p.ideal:  # stiff, lossless source (see the class docstring)
+        y[0] = p.E
         y[1] = p.E
         y[2] = u[0]
         y[3] = p.E * u[0]
-        y[4] = (p.R_dc + p.R_c) * u[0] * u[0]
+        y[4] = 0.0
         return
     i_bat = x[0]
     v_c = x[1]
@@ -94,8 +94,10 @@ class DCLink(Block):
     Initial state: i_bat = i_bat0, v_C = E − (R_dc + R_c)·i_bat0 (the steady state
     for a constant load i_dc = i_bat0) unless v_C0 is given. Feed the inverter from
     ``v_C`` to avoid the algebraic loop through the ESR (module docstring).
-    With ``ideal: true`` the link is a stiff source without L_dc and C_dc (no states):
-    v_dc = E − (R_dc + R_c)·i_dc, v_C = E, i_bat = i_dc. Use it where the LC resonance is
+    With ``ideal: true`` the link is a stiff, lossless source (no states, R_dc, L_dc, R_c,
+    C_dc and R_esr unused): v_dc = v_C = E, i_bat = i_dc, P_bat = E·i_dc, P_loss_dc = 0.
+    (A series resistance would make v_dc depend on i_dc, and the inverter's i_dc on v_dc:
+    an algebraic loop.) Use it where the LC resonance is
     not under study: Table 2.2's link (ω_0 = 3651 rad/s, ζ = 7.8e-4) feeding a drive whose
     current control makes it a constant-power load is unstable above a few hundred watts
     (negative incremental resistance −v²/P against R_dc + R_c + R_esr; docs/inverter.md).
@@ -139,8 +141,8 @@ class DCLink(Block):
 
     def direct_feedthrough(self) -> dict[str, tuple[str, ...]]:
         if self.params.ideal:
-            return {"v_dc": ("i_dc",), "v_C": (), "i_bat": ("i_dc",), "P_bat": ("i_dc",),
-                    "P_loss_dc": ("i_dc",)}
+            return {"v_dc": (), "v_C": (), "i_bat": ("i_dc",), "P_bat": ("i_dc",),
+                    "P_loss_dc": ()}
         return super().direct_feedthrough()
 
     def n_cstates(self) -> int:

@@ -196,7 +196,7 @@ def test_diagram_constant_load_settles_to_steady_state():
     assert np.allclose(res["dc.i_bat"], 200.0, rtol=1e-12)
 
 
-def test_ideal_link_is_a_stiff_thevenin_source():
+def test_ideal_link_is_a_stiff_lossless_source():
     import blocksim
 
     res = blocksim.run({
@@ -211,8 +211,8 @@ def test_ideal_link_is_a_stiff_thevenin_source():
         "solver": {"method": "euler", "step": 0.01, "t_end": 1.0},
     })
     i = 100.0 * res.time
-    np.testing.assert_allclose(res["dc.v_dc"], 360.0 - 2e-3 * i, rtol=1e-14)
-    np.testing.assert_allclose(res["dc.v_C"], 360.0)
-    # power balance: E·i = v_dc·i + losses
-    np.testing.assert_allclose(res["dc.P_bat"], res["dc.v_dc"] * i + res["dc.P_loss_dc"],
-                               rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(res["dc.v_dc"], 360.0, rtol=0)
+    np.testing.assert_allclose(res["dc.v_C"], 360.0, rtol=0)
+    np.testing.assert_allclose(res["dc.i_bat"], i, rtol=1e-12)
+    np.testing.assert_allclose(res["dc.P_bat"], 360.0 * i, rtol=1e-12)
+    np.testing.assert_array_equal(res["dc.P_loss_dc"], 0.0)
