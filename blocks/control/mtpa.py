@@ -469,6 +469,34 @@ def capability_curve(machine: MachineModel | Mapping[str, Any], i_max: float, v_
     return T_out, T_out * speeds
 
 
+def capability_from_params(params: Mapping[str, Any], v_dc: float, rpm: Any,
+                           i_max: float | None = None, margin: float = 1.0,
+                           flux_map: str | Path | None = None) -> dict[str, Any]:
+    """Capability curve from a machine parameter set (for a command line or a report).
+
+    ``params`` holds p, R_s and either psi_f, L_d, L_q or — with ``flux_map`` (a file, or
+    ``"reference"`` for the shipped map) — only p and R_s, as the ``parameters:`` of
+    ``diagrams/params/machine_ref.yaml``. Without ``i_max`` the current limit is the MTPA
+    current of ``params["T_rated"]``. Returns plain lists: rpm, torque (N·m), power (W)
+    and the i_max used (A).
+    """
+    if flux_map is not None:
+        from blocksim.blocks.electrical import flux_map as fm
+
+        fmap = fm.reference_flux_map() if str(flux_map) == "reference" else fm.load_flux_map(
+            flux_map)
+        m = MachineModel.from_flux_map(params["p"], params["R_s"], fmap)
+    else:
+        m = MachineModel.from_params(params)
+    if i_max is None:
+        if "T_rated" not in params:
+            raise ValueError("give i_max or a T_rated parameter to derive it from")
+        i_max = mtpa_current_for_torque(m, float(params["T_rated"]))
+    n = np.atleast_1d(np.asarray(rpm, dtype=float))
+    T, P = capability_curve(m, i_max, v_dc, n * math.pi / 30.0, margin)
+    return {"rpm": n.tolist(), "T_max": T.tolist(), "P_max": P.tolist(), "i_max": i_max}
+
+
 # ---------------------------------------------------------------------------------------
 # block
 # ---------------------------------------------------------------------------------------

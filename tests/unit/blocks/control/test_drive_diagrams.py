@@ -105,3 +105,53 @@ def test_engine_torque_mode_drive_case1_conditions():
     assert slope == pytest.approx(5.0 / 0.018, rel=2e-3)
     np.testing.assert_allclose(res["pmsm.i_dq"][late], res["t2i.i_dq_ref"][late], atol=0.05)
     assert res["t2i.i_dq_ref"][-1, 0] < 0  # MTPA: negative d current for reluctance torque
+
+
+def test_engine_speed_mode_cascade():
+    """speed_pi (α_s = 150 rad/s, tuned on J = 0.018, B = 0) → MTPA → FOC → machine →
+    rotor: a 20 rad/s speed step is first order with ≈ 1/α_s (plus the current-loop lag)
+    and a 10 N·m load step is rejected as the design predicts."""
+    d = current_loop(1, 0.0, 0.04)
+    blocks = d["blocks"]
+    for k in ("id_ref", "iq_ref", "ref", "speed"):
+        del blocks[k]
+    blocks.update({
+        "wref": {"type": "sources.constant", "params": {"value": 20.0}},
+        "TL": {"type": "sources.step", "params": {"t_step": 0.025, "final": 10.0}},
+        "spd": {"type": "control.speed_pi",
+                "params": {"Ts": "Ts_speed", "J": "J_m", "B": "B_ctrl", "alpha_s": "alpha_s",
+                           "T_max": "T_max_ref"}},
+        "t2i": {"type": "control.torque_to_current",
+                "params": {**MACHINE, "i_max": "i_max_ref", "Ts": 62.5e-6}},
+        "rotor": {"type": "mechanical.rotor", "params": {"J": "J_m", "B": 0.0}},
+    })
+    d["connections"] = [
+        "wref.y -> spd.w_ref", "rotor.w_M -> spd.w_M, t2i.w_M, foc.w_M, pmsm.w_M",
+        "spd.T_ref -> t2i.T_ref",
+        "vdc.y -> t2i.v_dc, foc.v_dc, inv.v_dc", "t2i.i_dq_ref -> foc.i_dq_ref",
+        "pmsm.i_ab -> foc.i_ab, inv.i_ab", "pmsm.theta_e -> foc.theta_e",
+        "foc.v_ab_ref -> inv.v_ab_ref", "inv.v_ab -> pmsm.v_ab",
+        "pmsm.T_e -> rotor.T_e", "TL.y -> rotor.T_L",
+    ]
+    d["log"] = {"interval": TS, "signals": ["rotor.w_M", "pmsm.T_e"]}
+    res = blocksim.run(d)
+    t, w = res.time, res["rotor.w_M"]
+    k = int(np.argmax(w >= 0.632 * 20.0))
+    t63 = t[k]
+    assert abs(t63 * 150.0 - 1.0) < 0.15, t63
+    assert np.max(w[t < 0.025]) < 20.0 * 1.05
+    # superposition for an ideal torque loop: first-order step response plus the load
+    # response −(T_L/J)·τ·e^{−α_s·τ}, τ = t − t_step (double pole at −α_s)
+    tau = np.maximum(t - 0.025, 0.0)
+    w_theory = 20.0 * (1 - np.exp(-150.0 * t)) - 10.0 / 0.018 * tau * np.exp(-150.0 * tau)
+    # the current loop (≈ 0.7 ms) and the sampling delays make the drive lag the ideal
+    # response a little: compare where the ideal response is slow
+    late = t > 0.035
+    assert np.max(np.abs(w - w_theory)[late]) < 0.1
+    after = t > 0.025
+    assert np.min(w[after]) == pytest.approx(np.min(w_theory[after]), abs=0.3)
+    # torque = load + J·dω/dt of the ideal response (speed still recovering)
+    tl = tau[-1]
+    dw = -10.0 / 0.018 * np.exp(-150.0 * tl) * (1 - 150.0 * tl) + 20.0 * 150.0 * np.exp(
+        -150.0 * t[-1])
+    assert res["pmsm.T_e"][-1] == pytest.approx(10.0 + 0.018 * dw, abs=0.3)

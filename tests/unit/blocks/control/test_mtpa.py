@@ -8,6 +8,7 @@ voltage-limited maximum torque (R_s = 0), and the steady-state voltage equation.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -188,6 +189,19 @@ def test_capability_curve_accepts_parameter_mapping():
                                223.62, V_DC, np.array([0.0, 4000 * RPM]))
     assert T[0] == pytest.approx(190.0, rel=1e-4) and Pw[0] == 0.0
     assert 100.0 < T[1] < 150.0
+
+
+def test_capability_from_machine_parameter_file():
+    """The shipped machine_ref.yaml → capability (documented: 127.8 N·m at 4000 rpm,
+    50.4 N·m at 9000 rpm with the derived 223.6 A at 360 V)."""
+    import yaml
+
+    path = Path(__file__).resolve().parents[4] / "diagrams" / "params" / "machine_ref.yaml"
+    params = yaml.safe_load(path.read_text())["parameters"]
+    out = M.capability_from_params(params, 360.0, [4000.0, 9000.0])
+    assert out["i_max"] == pytest.approx(223.62, abs=0.01)
+    assert out["T_max"] == pytest.approx([127.82, 50.37], abs=0.01)
+    assert out["P_max"][1] == pytest.approx(47.47e3, rel=1e-3)  # < the rated 65 kW
 
 
 # --------------------------------------------------------------------------------------
