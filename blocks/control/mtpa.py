@@ -619,7 +619,9 @@ class TorqueToCurrent(Block):
     torque mirrors i_q. Machine model: constant parameters (psi_f, L_d, L_q) or a flux map
     (``flux_map`` file or ``reference_flux_map: true``). Sources: thesis §2.3 (MTPA,
     i_d = 0), eq 2.5; field weakening/MTPV as the constrained minimum-current problem
-    (e.g. Morimoto et al., IEEE TIA 26(5), 1990).
+    (e.g. Morimoto et al., IEEE TIA 26(5), 1990). Give ``Ts`` (e.g. the PWM period) when
+    the inputs are continuous signals, so that the reference is computed once per period
+    instead of at every solver stage.
     """
 
     class Params(BlockParams):

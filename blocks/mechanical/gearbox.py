@@ -16,8 +16,11 @@
     P_loss = T_loss · ω_M = T_L·ω_M − T_w·ω_w ≥ 0
 
 Sign convention. ω_M and ω_w are positive in the same (forward) direction. T_w is the
-torque the wheel side takes from the output shaft (positive T_w resists forward rotation:
-driving resistance; negative T_w drives the shaft: regenerative braking, downhill). T_L is
+torque the wheel side takes from the output shaft — equally, the driving torque the
+gearbox delivers to the wheel (eq 2.21 calls it the load torque at the wheel, eq 3.7 the
+driving torque; both readings give the same sign). Positive T_w with forward rotation is
+motoring; negative T_w drives the gearbox from the wheel (regenerative braking,
+downhill). T_L is
 the torque the gearbox takes from the motor shaft, as in the rotor's
 J·dω_M/dt = T_e − T_L (eq 2.11). The loss torque T_loss always has the sign of ω_M, so the
 loss P_loss = T_loss·ω_M is never negative, whichever way the power flows:
