@@ -219,8 +219,9 @@ def test_bad_parameters(bad, msg):
         block(**bad)
 
 
-def test_numba_kernel_equals_python(linear, njit_tree):
-    rec = linear[1]
+@pytest.mark.parametrize("which", ["linear", "saturating"])
+def test_numba_kernel_equals_python(which, request, njit_tree):
+    rec = request.getfixturevalue(which)[1]
     comp = njit_tree(M.torque_to_current_output)
     rng = np.random.default_rng(1)
     for _ in range(20):
@@ -229,3 +230,9 @@ def test_numba_kernel_equals_python(linear, njit_tree):
         M.torque_to_current_output(0.0, None, None, u, rec, y1)
         comp(0.0, np.zeros(0), np.zeros(0), u, rec, y2)
         np.testing.assert_allclose(y1, y2, rtol=1e-12, atol=1e-12)
+
+
+def test_sample_time():
+    assert block().sample_time().kind == "inherited"
+    st = block(Ts=62.5e-6).sample_time()
+    assert st.kind == "discrete" and st.period == 62.5e-6
