@@ -91,7 +91,7 @@ from typing import Any, Literal, NamedTuple
 import numpy as np
 from blocksim import Block, BlockParams, Param, Port, SampleTime, register
 from blocksim.kernels import interp1, interp2
-from pydantic import model_validator
+from pydantic import PrivateAttr, model_validator
 
 PsiFunc = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 SQRT3 = math.sqrt(3.0)
@@ -655,6 +655,8 @@ class TorqueToCurrent(Block):
         fw_range: float = Param(8.0, unit="1", description="table covers up to fw_range "
                                 "times the corner speed", gt=1)
 
+        _map: Any = PrivateAttr(None)
+
         @model_validator(mode="after")
         def _check(self) -> TorqueToCurrent.Params:
             use_map = self.flux_map is not None or self.reference_flux_map
@@ -670,6 +672,13 @@ class TorqueToCurrent(Block):
                 if bad:
                     raise ValueError(f"{', '.join(bad)} must be positive (got "
                                      + ", ".join(f"{n}={getattr(self, n)}" for n in bad) + ")")
+            if self.flux_map is not None:  # load now: a bad file is a parameter error
+                from blocksim.blocks.electrical import flux_map as fm
+
+                try:
+                    self._map = fm.load_flux_map(self.flux_map)
+                except (OSError, ValueError) as exc:
+                    raise ValueError(f"flux_map: {exc}") from None
             if self.i_max is None and self.T_rated is None:
                 raise ValueError("give the current limit i_max (A) or T_rated (N*m), from "
                                  "which i_max is derived as the MTPA current of that torque")
@@ -696,8 +705,7 @@ class TorqueToCurrent(Block):
         if q.reference_flux_map or q.flux_map is not None:
             from blocksim.blocks.electrical import flux_map as fm
 
-            fmap = fm.reference_flux_map() if q.reference_flux_map else fm.load_flux_map(
-                q.flux_map)
+            fmap = fm.reference_flux_map() if q.reference_flux_map else q._map
             return MachineModel.from_flux_map(q.p, q.R_s, fmap)
         return MachineModel.constant(q.p, q.R_s, q.psi_f, q.L_d, q.L_q)
 

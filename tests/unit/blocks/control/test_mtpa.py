@@ -236,3 +236,15 @@ def test_sample_time():
     assert block().sample_time().kind == "inherited"
     st = block(Ts=62.5e-6).sample_time()
     assert st.kind == "discrete" and st.period == 62.5e-6
+
+
+def test_flux_map_file_is_loaded_and_checked(tmp_path):
+    ref = Path(__file__).resolve().parents[4] / "diagrams" / "params" / "flux_map_ref.npz"
+    blk = block(psi_f=None, L_d=None, L_q=None, flux_map=ref, n_speed=16, n_torque=9)
+    assert blk.machine().grid[2].shape == (61, 61)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("i_d,i_q,psi_d,psi_q\n0,0,0.06,0\n1,0,0.06,0\n")
+    with pytest.raises(ValidationError, match="flux_map"):
+        block(psi_f=None, L_d=None, L_q=None, flux_map=bad)
+    with pytest.raises(ValidationError, match="flux_map"):
+        block(psi_f=None, L_d=None, L_q=None, flux_map=tmp_path / "missing.npz")
