@@ -14,6 +14,7 @@ import argparse
 from pathlib import Path
 
 import numpy as np
+
 from blocksim.blocks.electrical.flux_map import FluxMap, reference_flux_map
 
 ROOT = Path(__file__).resolve().parents[1]

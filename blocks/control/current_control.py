@@ -71,9 +71,10 @@ import math
 from typing import Literal, NamedTuple
 
 import numpy as np
+from pydantic import model_validator
+
 from blocksim import Block, BlockParams, Param, Port, SampleTime, register
 from blocksim.blocks.electrical.transforms import inv_park, park
-from pydantic import model_validator
 
 SQRT3 = math.sqrt(3.0)
 

@@ -89,9 +89,10 @@ from pathlib import Path
 from typing import Any, Literal, NamedTuple
 
 import numpy as np
+from pydantic import PrivateAttr, model_validator
+
 from blocksim import Block, BlockParams, Param, Port, SampleTime, register
 from blocksim.kernels import interp1, interp2
-from pydantic import PrivateAttr, model_validator
 
 PsiFunc = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 SQRT3 = math.sqrt(3.0)

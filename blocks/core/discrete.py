@@ -23,9 +23,10 @@ from __future__ import annotations
 from typing import Literal, NamedTuple
 
 import numpy as np
+from pydantic import model_validator
+
 from blocksim import Block, BlockParams, Param, Port, SampleTime, as_array, register
 from blocksim.blocks.core.linear import _check_elementwise, _check_limits, _PolyPair
-from pydantic import model_validator
 
 # --------------------------------------------------------------------------------------
 # shared parameters

@@ -29,8 +29,9 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from blocksim import Block, BlockParams, Param, Port, SampleTime, as_array, register
 from pydantic import PrivateAttr, field_validator, model_validator
+
+from blocksim import Block, BlockParams, Param, Port, SampleTime, as_array, register
 
 # --------------------------------------------------------------------------------------
 # shared checks

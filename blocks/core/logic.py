@@ -22,8 +22,9 @@ from __future__ import annotations
 from typing import Literal, NamedTuple
 
 import numpy as np
-from blocksim import Block, BlockParams, Param, Port, SampleTime, register
 from pydantic import model_validator
+
+from blocksim import Block, BlockParams, Param, Port, SampleTime, register
 
 OPS = ("==", "!=", "<", "<=", ">", ">=")
 Op = Literal["==", "!=", "<", "<=", ">", ">="]

@@ -28,9 +28,10 @@ from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
+from pydantic import PrivateAttr, model_validator
+
 from blocksim import Block, BlockParams, Param, Port, register
 from blocksim.kernels import check_axis, interp1, interp2
-from pydantic import PrivateAttr, model_validator
 
 # --------------------------------------------------------------------------------------
 # build-time loading and checks

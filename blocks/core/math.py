@@ -33,8 +33,9 @@ import math
 from typing import Literal, NamedTuple
 
 import numpy as np
-from blocksim import Block, BlockParams, Param, Port, SampleTime, as_array, register
 from pydantic import field_validator, model_validator
+
+from blocksim import Block, BlockParams, Param, Port, SampleTime, as_array, register
 
 
 def numbered_ports(prefix: str, n: int, description: str = "") -> tuple[Port, ...]:

@@ -15,8 +15,9 @@ from __future__ import annotations
 from typing import Literal, NamedTuple
 
 import numpy as np
-from blocksim import Block, BlockParams, Param, Port, register
 from pydantic import field_validator, model_validator
+
+from blocksim import Block, BlockParams, Param, Port, register
 
 
 def _count_or_widths(v: int | list[int | None], what: str) -> int | list[int | None]:

@@ -29,9 +29,10 @@ from pathlib import Path
 from typing import Literal, NamedTuple
 
 import numpy as np
+from pydantic import PrivateAttr, model_validator
+
 from blocksim import Block, BlockParams, Param, Port, SampleTime, as_array, register
 from blocksim.kernels import find_interval
-from pydantic import PrivateAttr, model_validator
 
 CYCLES_PACKAGE = "blocksim.data"
 CYCLES_FOLDER = "cycles"

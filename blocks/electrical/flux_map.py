@@ -55,6 +55,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
 from blocksim import BlocksimError
 
 KEYS = ("i_d", "i_q", "psi_d", "psi_q")

@@ -67,6 +67,8 @@ from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
+from pydantic import PrivateAttr, field_validator, model_validator
+
 from blocksim import Block, BlockParams, Param, Port, SampleTime, register
 from blocksim.blocks.electrical.flux_map import FluxMap, load_flux_map, load_iron_loss_map
 from blocksim.blocks.electrical.transforms import inv_park, park
@@ -77,7 +79,6 @@ from blocksim.blocks.thermal.losses import (
     resistance_at,
 )
 from blocksim.kernels import find_interval, interp2
-from pydantic import PrivateAttr, field_validator, model_validator
 
 TWO_PI = 2.0 * math.pi
 

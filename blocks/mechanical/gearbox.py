@@ -58,9 +58,10 @@ from collections.abc import Sequence
 from typing import Literal, NamedTuple
 
 import numpy as np
+from pydantic import model_validator
+
 from blocksim import Block, BlockParams, Param, Port, register
 from blocksim.kernels import check_axis, interp2
-from pydantic import model_validator
 
 LOSS_MODES = {"none": 0, "constant": 1, "proportional": 2, "map": 3}
 

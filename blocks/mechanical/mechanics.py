@@ -27,6 +27,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+
 from blocksim import Block, BlockParams, Param, Port, SampleTime, register
 
 

@@ -45,10 +45,11 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
+from pydantic import model_validator
+
 from blocksim import BlockParams, Param, Port, register
 from blocksim.blocks.thermal.lptn import Network, NetworkBlock, build_network
 from blocksim.blocks.thermal.pmsm_lptn import fill_from_file
-from pydantic import model_validator
 
 
 def foster_to_cauer(R: Any, tau: Any) -> tuple[np.ndarray, np.ndarray]:

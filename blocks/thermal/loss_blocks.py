@@ -36,6 +36,8 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
+from pydantic import model_validator
+
 from blocksim import Block, BlockParams, Param, Port, register
 from blocksim.blocks.thermal.losses import (
     ALPHA_CU,
@@ -46,7 +48,6 @@ from blocksim.blocks.thermal.losses import (
     resistance_at,
 )
 from blocksim.kernels import interp2
-from pydantic import model_validator
 
 # --- copper loss ----------------------------------------------------------------------
 

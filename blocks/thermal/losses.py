@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 import yaml
+
 from blocksim.kernels import check_axis
 
 ALPHA_CU = 3.93e-3  # 1/K, temperature coefficient of annealed copper near 20 °C (IEC 60028)

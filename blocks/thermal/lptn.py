@@ -60,8 +60,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 import scipy.linalg
-from blocksim import Block, BlockParams, Param, Port, SampleTime, as_array, register
 from pydantic import BaseModel, ConfigDict, field_validator, model_validator
+
+from blocksim import Block, BlockParams, Param, Port, SampleTime, as_array, register
 
 # --------------------------------------------------------------------------------------
 # Network description and build-time linear algebra (ordinary Python)

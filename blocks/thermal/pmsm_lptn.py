@@ -77,9 +77,10 @@ from typing import Any
 
 import numpy as np
 import yaml
+from pydantic import model_validator
+
 from blocksim import BlockParams, Param, Port, register
 from blocksim.blocks.thermal.lptn import Network, NetworkBlock, build_network
-from pydantic import model_validator
 
 
 def fill_from_file(cls: type[BlockParams], values: Any, key: str = "data") -> Any:

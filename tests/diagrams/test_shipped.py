@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import blocksim
 import numpy as np
 import pytest
+
+import blocksim
 from blocksim.yamlio import load_yaml
 
 DIAGRAMS = Path(__file__).parents[2] / "diagrams"

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import blocksim
 import numpy as np
 import pytest
+
+import blocksim
 from blocksim.solvers import TABLEAUX
 from blocksim.spec import VARIABLE_STEP
 

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-import blocksim
 import numpy as np
 import pytest
+
+import blocksim
 from blocksim import plan
 
 COUNTERS = {

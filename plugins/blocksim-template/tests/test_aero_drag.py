@@ -3,8 +3,9 @@
 import subprocess
 import sys
 
-import blocksim
 import numpy as np
+
+import blocksim
 from blocksim import registry
 
 

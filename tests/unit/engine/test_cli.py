@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+
 from blocksim.results import read
 
 EXAMPLES = Path(__file__).parents[3] / "diagrams" / "examples"
@@ -77,6 +78,7 @@ def test_missing_file_is_an_input_error(run_cli):
 
 def test_debug_shows_traceback(run_cli):
     import pytest
+
     from blocksim import DiagramError
 
     with pytest.raises(DiagramError):

@@ -1,6 +1,7 @@
 import math
 
 import pytest
+
 from blocksim.expr import ExpressionError, evaluate, names_in, resolve_parameters
 
 

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-import blocksim
 import pytest
+
+import blocksim
 from blocksim import DiagramError
 
 MACHINE = """\

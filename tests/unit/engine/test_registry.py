@@ -7,6 +7,7 @@ import types
 from importlib.metadata import EntryPoint
 
 import pytest
+
 from blocksim import Block, register, registry
 
 

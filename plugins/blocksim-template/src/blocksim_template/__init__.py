@@ -11,8 +11,9 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from blocksim import Block, BlockParams, Param, Port, register
 from pydantic import PositiveFloat
+
+from blocksim import Block, BlockParams, Param, Port, register
 
 
 class AeroDragRecord(NamedTuple):

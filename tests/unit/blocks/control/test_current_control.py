@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 import pytest
+from pydantic import ValidationError
+
 from blocksim.blocks.control.current_control import (
     FocCurrent,
     active_damping_gains,
@@ -18,7 +20,6 @@ from blocksim.blocks.control.current_control import (
     foc_output,
     foc_update,
 )
-from pydantic import ValidationError
 
 # Table 2.1 (no-load) and Table 2.3 (published gains)
 P, R_S, PSI_F, L_D, L_Q = 4, 0.0267, 0.064, 0.46e-3, 1.3e-3

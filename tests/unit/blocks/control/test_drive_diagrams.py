@@ -10,9 +10,10 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import blocksim
 import numpy as np
 import pytest
+
+import blocksim
 
 ROOT = Path(__file__).resolve().parents[4]
 PARAMS = ROOT / "diagrams" / "params"

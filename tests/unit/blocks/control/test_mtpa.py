@@ -12,8 +12,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from blocksim.blocks.control import mtpa as M
 from pydantic import ValidationError
+
+from blocksim.blocks.control import mtpa as M
 
 P, R_S, PSI_F, L_D, L_Q = 4, 0.0267, 0.064, 0.46e-3, 1.3e-3
 V_DC = 360.0

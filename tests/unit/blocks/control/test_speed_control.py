@@ -9,8 +9,9 @@ import math
 
 import numpy as np
 import pytest
-from blocksim.blocks.control.speed_control import SpeedPI, speed_pi_output, speed_pi_update
 from pydantic import ValidationError
+
+from blocksim.blocks.control.speed_control import SpeedPI, speed_pi_output, speed_pi_update
 
 J, ALPHA_S, TS = 0.018, 150.0, 62.5e-6
 TABLE_2_3_SPEED = {"kp": 1.316, "Ra": 0.175, "ki": 197.43}

@@ -13,6 +13,9 @@ import warnings
 import numba
 import numpy as np
 import pytest
+from pydantic import ValidationError
+from scipy import signal
+
 from blocksim import SampleTime
 from blocksim.blocks.core.discrete import (
     DiscreteIntegrator,
@@ -21,8 +24,6 @@ from blocksim.blocks.core.discrete import (
     UnitDelay,
     ZeroOrderHold,
 )
-from pydantic import ValidationError
-from scipy import signal
 
 # --------------------------------------------------------------------------------------
 # helpers

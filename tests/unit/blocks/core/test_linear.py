@@ -13,6 +13,9 @@ import types
 import numba
 import numpy as np
 import pytest
+from pydantic import ValidationError
+from scipy import linalg, signal
+
 from blocksim.blocks.core.linear import (
     FirstOrder,
     Integrator,
@@ -20,8 +23,6 @@ from blocksim.blocks.core.linear import (
     TransferFunction,
     tf_to_controllable,
 )
-from pydantic import ValidationError
-from scipy import linalg, signal
 
 # --------------------------------------------------------------------------------------
 # helpers

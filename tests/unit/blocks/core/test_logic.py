@@ -7,13 +7,14 @@ import itertools
 import math
 import types
 
-import blocksim
 import numba
 import numpy as np
 import pytest
+from pydantic import ValidationError
+
+import blocksim
 from blocksim import SampleTime
 from blocksim.blocks.core import logic as lg
-from pydantic import ValidationError
 
 # --- helpers (compile each kernel once per module) -------------------------------------
 _JIT: dict = {}

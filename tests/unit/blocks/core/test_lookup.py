@@ -8,8 +8,9 @@ import types
 import numba
 import numpy as np
 import pytest
-from blocksim.blocks.core.lookup import Table1D, Table2D
 from pydantic import ValidationError
+
+from blocksim.blocks.core.lookup import Table1D, Table2D
 
 X = [0.0, 1.0, 3.0, 4.0]
 V = [1.0, 3.0, -1.0, 0.0]

@@ -5,13 +5,14 @@ from __future__ import annotations
 import math
 import types
 
-import blocksim
 import numba
 import numpy as np
 import pytest
+from pydantic import ValidationError
+
+import blocksim
 from blocksim import SampleTime
 from blocksim.blocks.core import math as m
-from pydantic import ValidationError
 
 # --- helpers (compile each kernel once per module) -------------------------------------
 _JIT: dict = {}

@@ -5,12 +5,13 @@ from __future__ import annotations
 import math
 import types
 
-import blocksim
 import numba
 import numpy as np
 import pytest
-from blocksim.blocks.core import routing as r
 from pydantic import ValidationError
+
+import blocksim
+from blocksim.blocks.core import routing as r
 
 # --- helpers (compile each kernel once per module) -------------------------------------
 _JIT: dict = {}

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import types
 
-import blocksim
 import numba
 import numpy as np
+
+import blocksim
 from blocksim.blocks.core import sinks
 
 _JIT: dict = {}

@@ -6,13 +6,14 @@ import math
 import types
 from pathlib import Path
 
-import blocksim
 import numba
 import numpy as np
 import pydantic
 import pytest
 import scipy.linalg
 import yaml
+
+import blocksim
 from blocksim.blocks.electrical import dc_link as dcl
 
 ROOT = Path(__file__).resolve().parents[4]

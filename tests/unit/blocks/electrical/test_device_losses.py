@@ -10,6 +10,7 @@ import numba
 import numpy as np
 import pytest
 import yaml
+
 from blocksim.blocks.electrical import device_losses as dl
 
 ROOT = Path(__file__).resolve().parents[4]

@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from blocksim.blocks.electrical import flux_map as fm
 from scipy.io import savemat
+
+from blocksim.blocks.electrical import flux_map as fm
 
 PSI_F, L_D, L_Q = 0.064, 0.46e-3, 1.3e-3  # Table 2.1
 

@@ -6,10 +6,11 @@ import math
 import types
 from pathlib import Path
 
-import blocksim
 import numba
 import numpy as np
 import pytest
+
+import blocksim
 from blocksim.blocks.electrical import device_losses as dl
 from blocksim.blocks.electrical import inverter as inv
 

@@ -13,10 +13,11 @@ import types
 import numba
 import numpy as np
 import pytest
+from pydantic import ValidationError
+
 from blocksim.blocks.electrical import flux_map as fm
 from blocksim.blocks.electrical import pmsm
 from blocksim.blocks.electrical.transforms import inv_park, park
-from pydantic import ValidationError
 
 P, R_S, PSI_F, L_D, L_Q = 4, 0.0267, 0.064, 0.46e-3, 1.3e-3  # Table 2.1
 Z0 = np.zeros(0)

@@ -9,6 +9,7 @@ import types
 import numba
 import numpy as np
 import pytest
+
 from blocksim.blocks.electrical import transforms as tr
 
 RNG = np.random.default_rng(11)

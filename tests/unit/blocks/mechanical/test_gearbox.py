@@ -2,16 +2,17 @@
 
 from __future__ import annotations
 
-import blocksim
 import numpy as np
 import pytest
+from pydantic import ValidationError
+
+import blocksim
 from blocksim.blocks.mechanical.gearbox import (
     Gearbox,
     gearbox_output,
     reflected_inertia,
     total_inertia,
 )
-from pydantic import ValidationError
 
 K_G = 14.0
 MAP = dict(map_w=[0.0, 500.0, 1000.0], map_T=[0.0, 100.0, 200.0],

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import math
 
-import blocksim
 import numpy as np
 import pytest
-from blocksim.blocks.mechanical.mechanics import Rotor, rotor_derivative, rotor_output
 from pydantic import ValidationError
+
+import blocksim
+from blocksim.blocks.mechanical.mechanics import Rotor, rotor_derivative, rotor_output
 
 
 def make(**kw) -> Rotor:

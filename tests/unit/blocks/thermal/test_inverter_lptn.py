@@ -4,10 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import blocksim.diagrams
 import numpy as np
 import pytest
 import yaml
+from pydantic import ValidationError
+
+import blocksim.diagrams
 from blocksim.blocks.thermal.inverter_lptn import (
     InverterLPTN,
     InverterThermalParams,
@@ -16,7 +18,6 @@ from blocksim.blocks.thermal.inverter_lptn import (
     junction_case,
 )
 from blocksim.blocks.thermal.lptn import build_network
-from pydantic import ValidationError
 
 PARAMS = Path(blocksim.diagrams.__file__).resolve().parent / "params"
 REF = PARAMS / "inverter_thermal_ref.yaml"
@@ -149,9 +150,10 @@ def test_ambient_temperature_as_an_input(Runner):
 def test_junction_feedback_through_r_ds_on_reaches_the_fixed_point():
     """inverter_average (T_j input) → P_loss → inverter_lptn → T_j, at a fixed operating
     point: the steady junction temperature solves T_j = T_amb + R_tot·P_loss(T_j)."""
+    from scipy.optimize import brentq
+
     import blocksim
     from blocksim.blocks.electrical.inverter import InverterAverage
-    from scipy.optimize import brentq
 
     inv_params = {"device": str(DEVICE), "f_sw": 16000.0, "T_j_input": True}
     u_op = [120.0, 40.0, 360.0, 250.0, -150.0]  # v_ab_ref [V], v_dc [V], i_ab [A]

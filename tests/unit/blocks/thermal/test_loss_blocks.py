@@ -5,10 +5,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import blocksim.diagrams
 import numpy as np
 import pytest
 import yaml
+from pydantic import ValidationError
+
+import blocksim.diagrams
 from blocksim.blocks.thermal import loss_blocks
 from blocksim.blocks.thermal.loss_blocks import CopperLoss, IronLoss
 from blocksim.blocks.thermal.losses import (
@@ -17,7 +19,6 @@ from blocksim.blocks.thermal.losses import (
     load_iron_loss_map,
     write_iron_loss_map_csv,
 )
-from pydantic import ValidationError
 
 PARAMS = Path(blocksim.diagrams.__file__).resolve().parent / "params"
 MAP = PARAMS / "iron_loss_map_ref.csv"

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from pydantic import ValidationError
+
 from blocksim.blocks.thermal.lptn import (
     LPTN,
     NetworkBuilder,
@@ -11,7 +13,6 @@ from blocksim.blocks.thermal.lptn import (
     thermal_time_constants,
     zoh,
 )
-from pydantic import ValidationError
 
 
 def chain_builder() -> NetworkBuilder:

@@ -5,13 +5,14 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import blocksim
-import blocksim.diagrams
 import numpy as np
 import pytest
+from pydantic import ValidationError
+
+import blocksim
+import blocksim.diagrams
 from blocksim.blocks.thermal.losses import ALPHA_CU
 from blocksim.blocks.thermal.pmsm_lptn import PMSMLPTN, PMSMThermalParams, pmsm_network, pmsm_rc
-from pydantic import ValidationError
 
 PARAMS = Path(blocksim.diagrams.__file__).resolve().parent / "params"
 REF = PARAMS / "pmsm_thermal_ref.yaml"
