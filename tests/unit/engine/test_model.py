@@ -121,32 +121,22 @@ def test_unknown_subsystem_port(write):
 
 def test_instance_swaps_a_block_type(write):
     write("sub.yaml", SUB)
-    d = write(
-        "d.yaml",
-        """\
+    text = """\
     blocksim: 1
     blocks:
       u: {type: sources.constant, params: {value: 1.0}}
       a: {subsystem: sub.yaml}
-      b: {subsystem: sub.yaml, params: {lag.type: linear.integrator, lag.tau: null}}
+      b: {subsystem: sub.yaml, params: {lag.type: linear.integrator}}
     connections:
       - u.y -> a.u, b.u
     solver: {method: rk4, step: 1.0e-3, t_end: 0.01}
-    """,
-    )
+    """
     with pytest.raises(DiagramError, match="block 'b.lag' .linear.integrator.*tau"):
-        blocksim.load(d)  # the integrator has no tau: its params are checked as usual
-    d2 = write(
-        "d2.yaml",
-        d.read_text()
-        .replace(", lag.tau: null", "")
-        .replace("sub.yaml, params", "sub2.yaml, params"),
-    )
-    write(
-        "sub2.yaml",
-        SUB.replace("params: {tau: tau}", "params: {}").replace(
-            "type: linear.first_order", "type: linear.integrator"
-        ),
-    )
-    checked = blocksim.load(d2, overrides={"b.lag.type": "linear.first_order", "b.lag.tau": 0.5})
-    assert checked.model.blocks["b.lag"].type_name == "linear.first_order"
+        blocksim.load(write("d.yaml", text))  # the integrator takes no tau
+    # `null` drops the parameter the new type does not take
+    text = text.replace("lag.type: linear.integrator", "lag.type: linear.integrator, lag.tau: null")
+    checked = blocksim.load(write("d.yaml", text))
+    assert checked.model.blocks["b.lag"].type_name == "linear.integrator"
+    assert checked.model.blocks["a.lag"].type_name == "linear.first_order"
+    checked = blocksim.load(write("d.yaml", text), overrides={"a.lag.tau": 0.25})
+    assert checked.model.blocks["a.lag"].params.tau == 0.25
