@@ -453,3 +453,10 @@ def allow_plugins(flag: bool) -> None:
     """Consent (from ``--allow-plugins``) to import modules a diagram names."""
     global _PLUGINS_ALLOWED
     _PLUGINS_ALLOWED = flag
+
+
+def load_parameters(path: str | Path, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Evaluate a parameter file (its includes and ``parameters:``) into a dict of values."""
+    file = Path(path).resolve()
+    spec, raw = load_file(file, ParameterFileSpec)
+    return _resolve_file_parameters(spec, file, raw, (file,), dict(overrides or {}))  # type: ignore[arg-type]

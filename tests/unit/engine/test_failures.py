@@ -84,3 +84,23 @@ def test_ctrl_c_keeps_what_was_computed(write):
     res = err.value.results
     assert res.status == "interrupted"
     assert 0.5 <= res.time[-1] < 2.0
+
+
+def test_nan_mid_run_is_reported(write):
+    # sqrt(1 − t) is NaN from t > 1 s
+    text = """\
+    blocksim: 1
+    blocks:
+      ramp: {type: sources.ramp, params: {slope: -1.0, initial: 1.0}}
+      root: {type: math.function, params: {function: sqrt}}
+    connections:
+      - ramp.y -> root.u
+    solver: {method: euler, step: 0.25, t_end: 3.0}
+    """
+    with np.errstate(all="ignore"), pytest.raises(SimulationError) as err:
+        blocksim.run(write("d.yaml", text))
+    assert "non-finite value (nan) in output 'root.y' of block 'root'" in str(err.value)
+    assert "t = 1.25 s" in str(err.value)
+    res = err.value.results
+    np.testing.assert_allclose(res.time, [0.0, 0.25, 0.5, 0.75, 1.0])
+    np.testing.assert_allclose(res["root.y"], np.sqrt(1 - res.time))
