@@ -75,13 +75,22 @@ def run(source: Source | checks.Checked, t_end: float | None = None,
     that time.
     """
     checked = load(source, overrides, solver)
-    if backend != "python":
-        raise BlocksimError(f"unknown backend '{backend}' (available: python)")
+    if backend not in ("python", "numba", "auto"):
+        raise BlocksimError(f"unknown backend '{backend}' (available: auto, python, numba)")
     p = plan.make_plan(checked, t_end)
-    it = Interpreter(p)
-    rec = Recorder(p)
-    meta = _metadata(checked, p, backend)
     s = checked.model.solver
+    compiled, note = None, ""
+    if backend != "python":
+        from .backends import numba_backend
+
+        compiled, note = numba_backend.select(p, s.method, s.fixed_step, backend)
+    it = Interpreter(p) if compiled is None else compiled.interpreter()
+    rec = Recorder(p)
+    meta = _metadata(checked, p, "python" if compiled is None else "numba")
+    if note:
+        meta["backend_note"] = note
+    if compiled is not None:
+        meta["compile_s"] = compiled.t_compile
 
     def tick(k: int) -> None:
         if progress is not None:
@@ -90,7 +99,10 @@ def run(source: Source | checks.Checked, t_end: float | None = None,
     start = time.perf_counter()
     status, message, error = "ok", "", None
     try:
-        if s.fixed_step:
+        if s.fixed_step and compiled is not None:
+            numba_backend.run_fixed_numba(compiled, numba_backend.RecorderSink(rec),
+                                          tick if progress is not None else None)
+        elif s.fixed_step:
             run_fixed(it, rec, s.method, tick)
         else:
             meta.update(run_variable(it, rec, s.method, s.rtol, s.atol, s.max_step, tick))

@@ -213,7 +213,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--t-end", type=float, help="end time (s)")
     p.add_argument("--solver", help="euler|heun|rk4 or RK45|LSODA|BDF|...")
     p.add_argument("--step", type=float, help="base step (s) for fixed-step solvers")
-    p.add_argument("--backend", default="python", help="python (default)")
+    p.add_argument("--backend", default="auto", choices=("auto", "python", "numba"),
+                   help="auto (default: numba when every block compiles, else python, "
+                   "saying which block prevented it), python (reference) or numba")
     p.add_argument("--plot", help="also draw the diagram's first `plot:` figure (or the "
                    "first signals) to this file")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -1,0 +1,1028 @@
+"""The compiled backend: the whole diagram fused into one numba-compiled step loop.
+
+From a :class:`~blocksim.plan.Plan` the backend writes the Python source of one function,
+``run_chunk``, that advances the run from tick ``k0`` to tick ``k1`` with exactly the
+semantics of :func:`blocksim.solvers.fixed.run_fixed` (outputs of the blocks due at k in
+execution order, finite check, logging, discrete updates, one Runge–Kutta step of the
+continuous state with only continuous-rate blocks recomputed in the stages). Signals,
+states, stage derivatives and log rows live in flat preallocated float64 arrays; every
+block's kernels are called on fixed views of them, created once before the loop, and
+inlined by numba. Nothing is allocated and nothing is dispatched per step.
+
+What is data and what is code:
+- code (part of the cache key): the plan's structure (execution order, which kernels,
+  slice positions, widths, which blocks are discrete/constant), the solver method, the
+  source files of every kernel and helper it calls, numba's and Python's versions;
+- data (passed in, never recompiles): every parameter record, the step ``h``, periods and
+  offsets in ticks, ``t_end``, the log interval, initial states.
+
+The generated module is written to ``$BLOCKSIM_CACHE_DIR`` (default
+``~/.cache/blocksim/numba``) under a name that is the hash of everything that is code, so
+numba's on-disk cache (keyed by the file's modification time) hits in a new process.
+
+The loop runs in chunks of ticks so that Python can report progress, honour Ctrl-C, and
+move the log rows of a chunk to the recorder or stream them to a file (bounded memory).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import inspect
+import os
+import sys
+import threading
+import time
+import types
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import SimulationError
+from ..plan import BlockPlan, Plan
+from ..solvers import TABLEAUX
+
+#: bump when the generated code changes shape (it is part of the cache key)
+CODEGEN_VERSION = 5
+
+#: number of compilations of generated run functions in this process (tests read it)
+COMPILE_COUNT = 0
+
+_lock = threading.Lock()
+
+
+class NotCompilable(Exception):
+    """A block's kernel cannot be compiled by numba; ``block`` names it."""
+
+    def __init__(self, block: str, type_name: str, kernel: str, reason: str):
+        self.block, self.type_name, self.kernel, self.reason = block, type_name, kernel, reason
+        super().__init__(f"block '{block}' ({type_name}): its {kernel} kernel does not compile "
+                         f"with numba: {reason}")
+
+
+# --------------------------------------------------------------------------------------
+# kernels and their helpers → numba dispatchers
+# --------------------------------------------------------------------------------------
+_JITTED: dict[Any, Any] = {}
+
+
+def _helper_functions(fn: types.FunctionType) -> dict[str, types.FunctionType]:
+    """Plain Python functions a kernel refers to by global name (helpers to compile)."""
+    out = {}
+    for name in fn.__code__.co_names:
+        obj = fn.__globals__.get(name)
+        if isinstance(obj, types.FunctionType):
+            out[name] = obj
+    return out
+
+
+#: kernels (with their helpers) up to this many bytes of bytecode are inlined into the
+#: generated loop; larger ones are compiled once and called (compile time stays bounded)
+INLINE_MAX = 700
+
+
+def code_size(fn: types.FunctionType, seen: set | None = None) -> int:
+    """Bytecode size of ``fn`` plus the helpers it calls (each counted once)."""
+    seen = set() if seen is None else seen
+    if fn in seen or not hasattr(fn, "__code__"):
+        return 0
+    seen.add(fn)
+    return len(fn.__code__.co_code) + sum(code_size(h, seen)
+                                          for h in _helper_functions(fn).values())
+
+
+def jit_tree(fn: types.FunctionType) -> Any:
+    """``numba.njit`` of ``fn`` with every plain function it calls compiled (same way).
+
+    The kernel is cloned with a copy of its globals in which each helper function is
+    replaced by its own compiled clone; the block module itself is left untouched.
+    Small functions are marked ``inline="always"`` (numba inlines them where called).
+    """
+    import numba
+
+    if fn in _JITTED:
+        return _JITTED[fn]
+    if hasattr(fn, "py_func"):  # already a numba dispatcher
+        return fn
+    g = dict(fn.__globals__)
+    for name, helper in _helper_functions(fn).items():
+        g[name] = jit_tree(helper)
+    clone = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
+    clone.__module__ = fn.__module__
+    clone.__qualname__ = fn.__qualname__
+    inline = "always" if code_size(fn) <= INLINE_MAX else "never"
+    jitted = numba.njit(inline=inline, error_model="numpy")(clone)
+    _JITTED[fn] = jitted
+    return jitted
+
+
+def _source_files(fns: list[types.FunctionType]) -> list[str]:
+    """Source files of the kernels and (recursively) of the helpers they call."""
+    seen: set[Any] = set()
+    files: set[str] = set()
+    stack = list(fns)
+    while stack:
+        fn = stack.pop()
+        if fn in seen:
+            continue
+        seen.add(fn)
+        f = inspect.getsourcefile(fn) or fn.__code__.co_filename
+        files.add(f)
+        stack.extend(_helper_functions(fn).values())
+    return sorted(files)
+
+
+# --------------------------------------------------------------------------------------
+# code generation
+# --------------------------------------------------------------------------------------
+@dataclass
+class Generated:
+    source: str
+    kernels: dict[str, Any]  # global name → plain kernel function
+    key: str
+    files: list[str] = field(default_factory=list)
+
+
+def _contiguous(idx: np.ndarray) -> bool:
+    return idx.size > 0 and bool(np.all(np.diff(idx) == 1))
+
+
+def _field_spec(v: Any) -> tuple | None:
+    """Type signature of one record field, or None when it cannot be stacked."""
+    if isinstance(v, bool | np.bool_):
+        return ("s", "b")
+    if type(v) is int or isinstance(v, np.int64):
+        return ("s", "i")
+    if type(v) is float or isinstance(v, np.float64):
+        return ("s", "f")
+    if isinstance(v, np.ndarray) and v.dtype in (np.float64, np.int64, np.bool_):
+        if v.ndim == 1:
+            return ("a1", v.dtype.str)
+        return ("an", v.dtype.str, v.shape)
+    return None
+
+
+def _record_spec(rec: Any) -> tuple | None:
+    """(record class, field specs) when ``rec`` is a NamedTuple that can be stacked."""
+    cls = type(rec)
+    if not (isinstance(rec, tuple) and hasattr(cls, "_fields")):
+        return None
+    specs = tuple(_field_spec(v) for v in rec)
+    if any(s is None for s in specs):
+        return None
+    return (cls, specs)
+
+
+_DTYPES = {"s": {"b": np.bool_, "i": np.int64, "f": np.float64}}
+
+
+def stack_records(recs: list[Any], specs: tuple) -> tuple:
+    """Field-wise arrays of same-typed records (the data of one group loop)."""
+    out: list[np.ndarray] = []
+    for q, spec in enumerate(specs):
+        vals = [r[q] for r in recs]
+        if spec[0] == "s":
+            out.append(np.array(vals, dtype=_DTYPES["s"][spec[1]]))
+        elif spec[0] == "a1":
+            off = np.zeros(len(vals) + 1, dtype=np.int64)
+            off[1:] = np.cumsum([v.size for v in vals])
+            flat = (np.concatenate(vals) if vals else np.zeros(0)).astype(np.dtype(spec[1]))
+            out.extend([np.ascontiguousarray(flat), off])
+        else:
+            out.append(np.ascontiguousarray(np.stack(vals).astype(np.dtype(spec[1]))))
+    return tuple(out)
+
+
+#: above this much inlined bytecode per stage, rk stages call separately compiled passes
+SPLIT_MIN = 2500
+
+MIN_GROUP = 2  # consecutive same-kernel calls run as one loop from this many on
+
+
+class _Gen:
+    """Writes the source of ``run_chunk`` and ``evaluate`` for one plan.
+
+    Consecutive calls of one kernel on blocks of one record type (a chain of gains, a
+    bank of identical filters) become one loop over field-wise stacked records and
+    integer slice bounds, so that the compile time grows with the number of distinct
+    kernels in a row, not with the number of blocks. Every other call is written out
+    with constant slices (views made once, before the loop).
+    """
+
+    def __init__(self, plan: Plan, method: str):
+        self.plan = plan
+        self.method = method
+        self.tab = TABLEAUX[method]
+        self.kernel_names: dict[Any, str] = {}
+        self.kernels: dict[str, Any] = {}
+        self.classes: dict[str, Any] = {}  # global name → record class used in groups
+        self.slots: list[tuple] = []  # what recs[i] holds: ("rec", b) | ("group", ...)
+        self.gidx: list[int] = []  # gather indices into sig for non-contiguous inputs
+        self.n_ubuf = 0
+        self.u_mode: dict[int, tuple] = {}  # block → ("view", a, b) | ("gather", ...)
+        self.slot_of: dict[tuple, int] = {}
+        self.single_used: set[int] = set()
+        self.groups_used: set[int] = set()
+        self.kinds_used: set[tuple[str, int]] = set()
+        self.group_views: dict[int, list[str]] = {}
+        self.group_ids: dict[tuple, int] = {}
+        self.group_slots: list[tuple] = []
+        self._layout()
+
+    def kname(self, fn: Any) -> str:
+        if fn not in self.kernel_names:
+            name = f"K{len(self.kernel_names)}"
+            self.kernel_names[fn] = name
+            self.kernels[name] = fn
+        return self.kernel_names[fn]
+
+    def _layout(self) -> None:
+        """Input of every block: a view of sig (contiguous) or a gathered ubuf slice."""
+        nu = 0
+        for bp in self.plan.blocks:
+            idx = bp.in_idx
+            own = set(range(bp.y[0], bp.y[1]))
+            if idx.size and _contiguous(idx) and not own.intersection(idx.tolist()):
+                self.u_mode[bp.index] = ("view", int(idx[0]), int(idx[-1]) + 1)
+            else:
+                g0 = len(self.gidx)
+                self.gidx.extend(int(s) for s in idx)
+                self.u_mode[bp.index] = ("gather", nu, nu + idx.size, g0, g0 + idx.size)
+                nu += idx.size
+        self.n_ubuf = nu
+
+    # --- singletons -------------------------------------------------------------------
+    def begin(self) -> None:
+        """Start a new generated function (its own set of views)."""
+        self.single_used = set()
+        self.groups_used: set[int] = set()
+        self.kinds_used: set[tuple[str, int]] = set()
+
+    def views(self) -> list[str]:
+        lines = []
+        for i in sorted(self.single_used):
+            bp = self.plan.blocks[i]
+            lines.append(f"p{i} = recs[{self.slot_of[('rec', i)]}]")
+            lines.append(f"x{i} = xs[{bp.x[0]}:{bp.x[1]}]")
+            lines.append(f"z{i} = z[{bp.z[0]}:{bp.z[1]}]")
+            if ("out", i) in self.kinds_used:
+                lines.append(f"y{i} = sig[{bp.y[0]}:{bp.y[1]}]")
+            if ("der", i) in self.kinds_used:
+                lines.append(f"dx{i} = dx[{bp.x[0]}:{bp.x[1]}]")
+            mode = self.u_mode[i]
+            if mode[0] == "view":
+                lines.append(f"u{i} = sig[{mode[1]}:{mode[2]}]")
+            else:
+                lines.append(f"u{i} = ubuf[{mode[1]}:{mode[2]}]")
+        for g in sorted(self.groups_used):
+            lines += self.group_views[g]
+        return lines
+
+    def slot(self, key: tuple, value: tuple) -> int:
+        if key not in self.slot_of:
+            self.slot_of[key] = len(self.slots)
+            self.slots.append(value)
+        return self.slot_of[key]
+
+    def gather_lines(self, i: int) -> list[str]:
+        mode = self.u_mode[i]
+        if mode[0] == "view":
+            return []
+        _, u0, u1, g0, g1 = mode
+        if u1 - u0 <= 8:
+            return [f"u{i}[{j}] = sig[{s}]" for j, s in enumerate(self.gidx[g0:g1])]
+        return [f"for j in range({u1 - u0}):", f"    u{i}[j] = sig[gidx[{g0} + j]]"]
+
+    def single(self, what: str, bp: BlockPlan, t: str) -> list[str]:
+        i = bp.index
+        self.single_used.add(i)
+        self.kinds_used.add((what, i))
+        self.slot(("rec", i), ("rec", i))
+        fn = {"out": bp.block.output, "der": bp.block.derivative, "upd": bp.block.update}[what]
+        k = self.kname(fn)
+        last = {"out": f", y{i}", "der": f", dx{i}", "upd": ""}[what]
+        return [*self.gather_lines(i), f"{k}({t}, x{i}, z{i}, u{i}, p{i}{last})"]
+
+    # --- groups -----------------------------------------------------------------------
+    def _key(self, what: str, bp: BlockPlan) -> tuple | None:
+        if bp.kind != "continuous":
+            return None
+        spec = _record_spec(bp.record)
+        if spec is None:
+            return None
+        fn = {"out": bp.block.output, "der": bp.block.derivative, "upd": bp.block.update}[what]
+        return (what, fn, spec, self.u_mode[bp.index][0])
+
+    def group(self, what: str, members: list[int], t: str) -> list[str]:
+        bps = [self.plan.blocks[i] for i in members]
+        fn = {"out": bps[0].block.output, "der": bps[0].block.derivative,
+              "upd": bps[0].block.update}[what]
+        k = self.kname(fn)
+        cls, specs = _record_spec(bps[0].record)  # type: ignore[misc]
+        gkey = (tuple(members), specs)
+        if gkey not in self.group_ids:
+            g = self.group_ids[gkey] = len(self.group_ids)
+            self.classes[f"R{g}"] = cls
+            rows = []
+            for bp in bps:
+                mode = self.u_mode[bp.index]
+                u = (mode[1], mode[2], 0, 0) if mode[0] == "view" else mode[1:]
+                rows.append([bp.x[0], bp.x[1], bp.z[0], bp.z[1], u[0], u[1], bp.y[0],
+                             bp.y[1], u[2], u[3]])
+            s = self.slot(("group", g), ("group", tuple(members), specs,
+                                         np.array(rows, dtype=np.int64)))
+            gv = [f"G{g} = recs[{s}]", f"B{g} = G{g}[0]"]
+            col = 1
+            for q, spec in enumerate(specs):
+                if spec[0] == "a1":
+                    gv += [f"F{g}_{q} = G{g}[{col}]", f"O{g}_{q} = G{g}[{col + 1}]"]
+                    col += 2
+                else:
+                    gv.append(f"F{g}_{q} = G{g}[{col}]")
+                    col += 1
+            self.group_views[g] = gv
+        g = self.group_ids[gkey]
+        self.groups_used.add(g)
+        rname = f"R{g}"
+        args = []
+        for q, spec in enumerate(specs):
+            if spec[0] == "a1":
+                args.append(f"F{g}_{q}[O{g}_{q}[j]:O{g}_{q}[j + 1]]")
+            else:
+                args.append(f"F{g}_{q}[j]")
+        gather = self.u_mode[members[0]][0] == "gather"
+        src = "ubuf" if gather else "sig"
+        last = {"out": f", sig[B{g}[j, 6]:B{g}[j, 7]]", "der": f", dx[B{g}[j, 0]:B{g}[j, 1]]",
+                "upd": ""}[what]
+        body = []
+        if gather:
+            body += [f"for q in range(B{g}[j, 8], B{g}[j, 9]):",
+                     f"    ubuf[B{g}[j, 4] + q - B{g}[j, 8]] = sig[gidx[q]]"]
+        body.append(f"{k}({t}, xs[B{g}[j, 0]:B{g}[j, 1]], z[B{g}[j, 2]:B{g}[j, 3]], "
+                    f"{src}[B{g}[j, 4]:B{g}[j, 5]], {rname}({', '.join(args)}){last})")
+        return [f"for j in range({len(members)}):", *("    " + s for s in body)]
+
+    def calls(self, what: str, blocks: list[int], t: str, guard: bool) -> list[str]:
+        out: list[str] = []
+        run: list[int] = []
+        key = None
+
+        def flush() -> None:
+            if len(run) >= MIN_GROUP:
+                out.extend(self.group(what, list(run), t))
+            else:
+                for i in run:
+                    out.extend(self.single(what, self.plan.blocks[i], t))
+            run.clear()
+
+        for i in blocks:
+            bp = self.plan.blocks[i]
+            kk = self._key(what, bp)
+            if kk is not None and kk == key:
+                run.append(i)
+                continue
+            flush()
+            key = kk
+            if kk is not None:
+                run.append(i)
+                continue
+            lines = self.single(what, bp, t)
+            out.extend(self.guarded(bp, lines) if guard else lines)
+        flush()
+        return out
+
+    # --- pieces of the loop ---------------------------------------------------------------
+    def discrete(self) -> list[BlockPlan]:
+        """Blocks whose outputs/updates depend on the tick (discrete or constant)."""
+        used = set(self.plan.order) | set(self.plan.updates)
+        return [self.plan.blocks[i] for i in sorted(used)
+                if self.plan.blocks[i].kind in ("discrete", "constant")]
+
+    def due_lines(self) -> list[str]:
+        out = []
+        for bp in self.discrete():
+            i = bp.index
+            if bp.kind == "constant":
+                out.append(f"d{i} = k == 0")
+            else:
+                out += [f"d{i} = k == nxt{i}", f"if d{i}:", f"    nxt{i} += per[{i}]"]
+        return out
+
+    def guarded(self, bp: BlockPlan, lines: list[str]) -> list[str]:
+        if bp.kind in ("discrete", "constant"):
+            return [f"if d{bp.index}:", *("    " + s for s in lines)]
+        return lines
+
+    def major_outputs(self) -> list[str]:
+        blocks = [i for i in self.plan.order if self.plan.blocks[i].has_output]
+        return self.calls("out", blocks, "t", guard=True)
+
+    def minor_outputs(self, t: str) -> list[str]:
+        return self.calls("out", self.plan.minor, t, guard=False)
+
+    def derivatives(self, t: str) -> list[str]:
+        return self.calls("der", self.plan.derivs, t, guard=False)
+
+    def updates(self) -> list[str]:
+        return self.calls("upd", self.plan.updates, "t", guard=True)
+
+    def rk_step(self) -> list[str]:
+        tab = self.tab
+        nx = self.plan.x0.size
+        if nx == 0:
+            return []
+        out = [*self.derivatives("t"),
+               f"for m in range({nx}):", "    st[0, m] = dx[m]"]
+        for i in range(1, tab.stages):
+            out += [f"for m in range({nx}):", "    xs[m] = x[m]"]
+            for j in range(i):
+                if tab.a[i, j] != 0.0:
+                    out += [f"for m in range({nx}):", f"    xs[m] += ca[{i}, {j}] * st[{j}, m]"]
+            out.append(f"ti = (k + cc[{i}]) * h")
+            if self.split:
+                out.append("minor_pass(ti, xs, z, sig, dx, ubuf, gidx, recs)")
+                out.append("deriv_pass(ti, xs, z, sig, dx, ubuf, gidx, recs)")
+            else:
+                out += self.minor_outputs("ti")
+                out += self.derivatives("ti")
+            out += [f"for m in range({nx}):", f"    st[{i}, m] = dx[m]"]
+        for i in range(tab.stages):
+            out += [f"for m in range({nx}):", f"    x[m] += cb[{i}] * st[{i}, m]"]
+        return out
+
+    def finite_check(self) -> list[str]:
+        n_sig, nx = self.plan.n_sig, self.plan.x0.size
+        out = ["bad = False"]
+        if n_sig:
+            out += [f"for m in range({n_sig}):", "    bad |= sig[m] - sig[m] != 0.0"]
+        if nx:
+            out += [f"for m in range({nx}):", "    bad |= xs[m] - xs[m] != 0.0"]
+        return out
+
+    # --- the module ---------------------------------------------------------------------
+    def stage_size(self) -> int:
+        """Bytecode inlined by one minor-outputs-and-derivatives pass (split criterion)."""
+        n = 0
+        for lst, attr in ((self.plan.minor, "output"), (self.plan.derivs, "derivative")):
+            for i in lst:
+                s = code_size(getattr(self.plan.blocks[i].block, attr))
+                n += s if s <= INLINE_MAX else 50
+        return n
+
+    def function(self, header: str, make_body: Callable[[], list[str]],
+                 pre: list[str] | None = None) -> list[str]:
+        """One generated function: its views first, then its body."""
+        self.begin()
+        body = make_body()
+        ind = "    "
+        return ["", "", "@njit(cache=CACHE, error_model='numpy', nogil=True)", header,
+                *(ind + s for s in self.views()), *(ind + s for s in pre or []),
+                *(ind + s for s in body)]
+
+    def source(self) -> str:
+        plan = self.plan
+        nx = plan.x0.size
+        disc = self.discrete()
+        self.split = self.tab.stages > 1 and self.stage_size() > SPLIT_MIN
+        load_ctr = [f"nxt{bp.index} = ctr[{1 + j}]" for j, bp in enumerate(disc)]
+        save_ctr = ["ctr[0] = nlog"] + [f"ctr[{1 + j}] = nxt{bp.index}"
+                                        for j, bp in enumerate(disc)]
+        args = "xs, z, sig, dx, ubuf, gidx, recs"
+        ind = "    "
+        lines = ["# generated by blocksim.backends.numba_backend; do not edit",
+                 "from numba import njit"]
+        lines += self.function(f"def minor_pass(t, {args}):",
+                               lambda: [*self.minor_outputs("t"), "return 0"])
+        lines += self.function(f"def deriv_pass(t, {args}):",
+                               lambda: [*self.derivatives("t"), "return 0"])
+
+        def chunk_body() -> list[str]:
+            loop: list[str] = [
+                "t = k * h",
+                *([f"for m in range({nx}):", "    xs[m] = x[m]"] if nx else []),
+                *self.due_lines(),
+                *self.major_outputs(),
+                *self.finite_check(),
+                "if bad:",
+                *("    " + s for s in [*save_ctr, "return 1, k, row"]),
+                "if k == nlog:",
+                "    nlog += log_every",
+                "    logt[row] = t",
+                "    for c in range(log_idx.shape[0]):",
+                "        logd[row, c] = sig[log_idx[c]]",
+                "    row += 1",
+                *self.updates(),
+                "if k == n:",
+                *("    " + s for s in [*save_ctr, "return 0, k + 1, row"]),
+                *self.rk_step(),
+            ]
+            return ["nlog = ctr[0]", *load_ctr, "row = 0", "for k in range(k0, k1):",
+                    *(ind + s for s in loop), *save_ctr, "return 0, k1, row"]
+
+        lines += self.function(
+            "def run_chunk(k0, k1, n, h, log_every, ca, cb, cc, per, ctr, x, xs, z, sig, dx, "
+            "st, ubuf, gidx, log_idx, logt, logd, recs):", chunk_body)
+
+        def eval_body() -> list[str]:
+            return [
+                *self._due_modulo(),
+                "if what == 0:  # major outputs at tick k",
+                *(ind + s for s in self.major_outputs() or ["pass"]),
+                "elif what == 1:  # discrete updates at tick k",
+                *(ind + s for s in self.updates() or ["pass"]),
+                "elif what == 3:  # outputs of the continuous-rate blocks at t",
+                ind + f"minor_pass(t, {args})",
+                "elif what == 4:  # derivatives at t",
+                ind + f"deriv_pass(t, {args})",
+                "return 0",
+            ]
+
+        lines += self.function(
+            "def evaluate(what, k, t, per, off, xs, z, sig, dx, ubuf, gidx, recs):", eval_body)
+        return "\n".join(lines) + "\n"
+
+    def _due_modulo(self) -> list[str]:
+        """Due flags of tick k from periods and offsets (no counters: any tick order)."""
+        out = []
+        for bp in self.discrete():
+            i = bp.index
+            if bp.kind == "constant":
+                out.append(f"d{i} = k == 0")
+            else:
+                out.append(f"d{i} = k >= off[{i}] and (k - off[{i}]) % per[{i}] == 0")
+        return out
+
+
+def generate(plan: Plan, method: str) -> Generated:
+    gen = _Gen(plan, method)
+    src = gen.source()
+    import numba
+
+    files = _source_files(list(gen.kernels.values()))
+    h = hashlib.sha256()
+    h.update(src.encode())
+    for name, fn in gen.kernels.items():
+        h.update(f"{name}={fn.__module__}.{fn.__qualname__}".encode())
+    for f in files:
+        try:
+            h.update(Path(f).read_bytes())
+        except OSError:
+            h.update(f.encode())
+    h.update(f"{numba.__version__} {sys.version} {CODEGEN_VERSION}".encode())
+    h.update(f"{INLINE_MAX} {SPLIT_MIN} {MIN_GROUP}".encode())
+    for name, cls in gen.classes.items():
+        h.update(f"{name}={cls.__module__}.{cls.__qualname__}".encode())
+    g = Generated(src, {**gen.kernels, **gen.classes}, h.hexdigest()[:20], files)
+    g.slots = gen.slots  # type: ignore[attr-defined]
+    g.n_ubuf = gen.n_ubuf  # type: ignore[attr-defined]
+    g.gidx = np.asarray(gen.gidx, dtype=np.int64)  # type: ignore[attr-defined]
+    g.discrete = [bp.index for bp in gen.discrete()]  # type: ignore[attr-defined]
+    return g
+
+
+# --------------------------------------------------------------------------------------
+# loading (cached on disk) and compiling
+# --------------------------------------------------------------------------------------
+def cache_dir() -> Path:
+    root = os.environ.get("BLOCKSIM_CACHE_DIR")
+    return Path(root) if root else Path.home() / ".cache" / "blocksim" / "numba"
+
+
+_MODULES: dict[str, types.ModuleType] = {}
+
+
+def _load_module(g: Generated, cache: bool) -> types.ModuleType:
+    """Import the generated module from ``<cache dir>/bs_<key>.py`` (written once)."""
+    if g.key in _MODULES:
+        return _MODULES[g.key]
+    name = f"_blocksim_gen_{g.key}"
+    text = g.source.replace("cache=CACHE", f"cache={bool(cache)}")
+    path = None
+    if cache:
+        try:
+            d = cache_dir()
+            d.mkdir(parents=True, exist_ok=True)
+            path = d / f"bs_{g.key}.py"
+            if not path.exists() or path.read_text() != text:
+                tmp = path.with_suffix(f".{os.getpid()}.tmp")
+                tmp.write_text(text)
+                os.replace(tmp, path)
+        except OSError:
+            path = None
+            text = text.replace("cache=True", "cache=False")
+    if path is not None:
+        spec = importlib.util.spec_from_file_location(name, path)
+        assert spec is not None and spec.loader is not None
+        mod = importlib.util.module_from_spec(spec)
+    else:
+        mod = types.ModuleType(name)
+    for kname, fn in g.kernels.items():
+        setattr(mod, kname, fn if isinstance(fn, type) else jit_tree(fn))
+    sys.modules[name] = mod
+    if path is not None:
+        spec.loader.exec_module(mod)  # type: ignore[union-attr]
+    else:
+        exec(compile(text, f"<blocksim generated {g.key}>", "exec"), mod.__dict__)
+    _MODULES[g.key] = mod
+    return mod
+
+
+def _kernel_types(plan: Plan) -> None:
+    """Compile each kernel alone with its argument types; raise NotCompilable naming it."""
+    import numba
+    from numba import typeof
+
+    arr = numba.types.float64[::1]
+    for bp in plan.blocks:
+        rec_t = typeof(bp.record)
+        for kind, fn, n_arr in (("output", bp.block.output if bp.has_output else None, 5),
+                                ("derivative",
+                                 bp.block.derivative if bp.has_derivative else None, 5),
+                                ("update", bp.block.update if bp.has_update else None, 4)):
+            if fn is None:
+                continue
+            args = [numba.types.float64, arr, arr, arr, rec_t] + ([arr] if n_arr == 5 else [])
+            try:
+                _probe(fn, tuple(args))
+            except Exception as exc:  # numba raises many kinds
+                msg = str(exc).strip().splitlines()
+                short = next((s for s in msg if s.strip()), type(exc).__name__)[:300]
+                raise NotCompilable(bp.name, bp.block.type_name, kind, short) from None
+
+
+_PROBED: dict[Any, bool] = {}
+
+
+def _probe(fn: Any, argtypes: tuple) -> None:
+    """Type-check a kernel (without inlining) so an error can name its block."""
+    import numba
+
+    key = (fn, argtypes)
+    if key in _PROBED:
+        return
+    g = dict(fn.__globals__)
+    for name, helper in _helper_functions(fn).items():
+        g[name] = jit_tree(helper)
+    clone = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
+    numba.njit(error_model="numpy")(clone).compile(argtypes)
+    _PROBED[key] = True
+
+
+def build_recs(plan: Plan, slots: list[tuple]) -> tuple:
+    """The ``recs`` argument: records of single calls, stacked data of group loops."""
+    out: list[Any] = []
+    for slot in slots:
+        if slot[0] == "rec":
+            out.append(plan.blocks[slot[1]].record)
+            continue
+        _, members, specs, rows = slot
+        out.append((rows,
+                    *stack_records([plan.blocks[i].record for i in members], specs)))
+    return tuple(out)
+
+
+# --------------------------------------------------------------------------------------
+# the compiled run
+# --------------------------------------------------------------------------------------
+class Compiled:
+    """A plan's generated functions plus the engine-owned buffers they work on."""
+
+    def __init__(self, plan: Plan, method: str, cache: bool = True):
+        self.plan = plan
+        self.method = method
+        t0 = time.perf_counter()
+        self.gen = generate(plan, method)
+        self.module = _load_module(self.gen, cache)
+        self.fn = self.module.run_chunk
+        self.evaluate_fn = self.module.evaluate
+        tab = TABLEAUX[method]
+        h = plan.h
+        self.ca = np.array([[h * tab.a[i, j] for j in range(tab.stages)]
+                            for i in range(tab.stages)], dtype=np.float64)
+        self.cb = np.array([h * b for b in tab.b], dtype=np.float64)
+        self.cc = np.array(tab.c, dtype=np.float64)
+        self.per = np.array([bp.period for bp in plan.blocks], dtype=np.int64)
+        self.off = np.array([bp.offset for bp in plan.blocks], dtype=np.int64)
+        self.ctr = np.array([0] + [plan.blocks[i].offset for i in self.gen.discrete],
+                            dtype=np.int64)
+        self.x = plan.x0.copy()
+        self.xs = plan.x0.copy()
+        self.z = plan.z0.copy()
+        self.sig = np.zeros(plan.n_sig)
+        self.dx = np.zeros_like(self.x)
+        self.st = np.zeros((tab.stages, self.x.size))
+        self.ubuf = np.zeros(self.gen.n_ubuf)
+        self.gidx = self.gen.gidx
+        self.recs = build_recs(plan, self.gen.slots)  # type: ignore[attr-defined]
+        self.t_generate = time.perf_counter() - t0
+        self.t_compile = 0.0
+        self.compiled_now = False
+
+    # --- compilation ----------------------------------------------------------------------
+    def _args(self, k0: int, k1: int, logt: np.ndarray, logd: np.ndarray) -> tuple:
+        p = self.plan
+        return (k0, k1, p.n_steps, p.h, p.log_every, self.ca, self.cb, self.cc, self.per,
+                self.ctr, self.x, self.xs, self.z, self.sig, self.dx, self.st, self.ubuf,
+                self.gidx, p.log_idx, logt, logd, self.recs)
+
+    def _eval_args(self, what: int, k: int, t: float) -> tuple:
+        return (what, k, t, self.per, self.off, self.xs, self.z, self.sig, self.dx,
+                self.ubuf, self.gidx, self.recs)
+
+    def compile(self, variable: bool = False) -> float:
+        """Compile (or load from the disk cache) the run function; returns seconds spent."""
+        global COMPILE_COUNT
+        from numba import typeof
+
+        t0 = time.perf_counter()
+        fn = self.evaluate_fn if variable else self.fn
+        if variable:
+            args = self._eval_args(0, 0, 0.0)
+        else:
+            args = self._args(0, 0, np.zeros(0), np.zeros((0, self.plan.log_idx.size)))
+        sig = tuple(typeof(a) for a in args)
+        with _lock:
+            before = len(fn.signatures)
+            if sig not in [tuple(s) for s in fn.signatures]:
+                try:
+                    fn.compile(sig)
+                except Exception as exc:
+                    _kernel_types(self.plan)  # names the offending block if it is one
+                    raise SimulationError(f"the numba backend failed to compile this diagram: "
+                                          f"{str(exc).strip()[:2000]}", 0.0) from exc
+            if len(fn.signatures) > before:
+                stats = fn.stats
+                if stats.cache_hits == 0 or stats.cache_misses:
+                    pass
+                # a compile happened unless it came from the disk cache
+                if not self._from_cache(fn):
+                    COMPILE_COUNT += 1
+                    self.compiled_now = True
+        self.t_compile = time.perf_counter() - t0
+        return self.t_compile
+
+    @staticmethod
+    def _from_cache(fn: Any) -> bool:
+        hits = sum(fn.stats.cache_hits.values())
+        misses = sum(fn.stats.cache_misses.values())
+        return hits > 0 and misses == 0
+
+    # --- running ----------------------------------------------------------------------
+    def reset(self) -> None:
+        plan = self.plan
+        self.x[:] = plan.x0
+        self.xs[:] = plan.x0
+        self.z[:] = plan.z0
+        self.sig[:] = 0.0
+        self.dx[:] = 0.0
+        self.st[:] = 0.0
+        self.ctr[:] = [0] + [plan.blocks[i].offset for i in self.gen.discrete]
+
+    def run_chunk(self, k0: int, k1: int, logt: np.ndarray, logd: np.ndarray
+                  ) -> tuple[int, int, int]:
+        status, k, rows = self.fn(*self._args(k0, k1, logt, logd))
+        return int(status), int(k), int(rows)
+
+    def interpreter(self) -> CompiledInterpreter:
+        return CompiledInterpreter(self)
+
+    def fail(self, k: int, t: float | None = None) -> SimulationError:
+        """The python backend's message for the first non-finite value at tick k."""
+        from .python import Interpreter
+
+        it = Interpreter(self.plan)
+        it.sig[:] = self.sig
+        it.xs[:] = self.xs
+        t = k * self.plan.h if t is None else t
+        try:
+            it.check_finite(t)
+        except SimulationError as exc:
+            return exc
+        return SimulationError(f"non-finite value at t = {t:.9g} s", t)
+
+
+class CompiledInterpreter:
+    """The :class:`~blocksim.backends.python.Interpreter` interface over compiled pieces.
+
+    Used by the variable-step solver: scipy calls the right-hand side, which evaluates
+    the continuous-rate outputs and the derivatives in two compiled calls.
+    """
+
+    def __init__(self, c: Compiled):
+        self.c = c
+        self.plan = c.plan
+        self.x, self.xs, self.z, self.sig, self.dx = c.x, c.xs, c.z, c.sig, c.dx
+        self.current: str | None = None
+        self._ev = c.evaluate_fn
+
+    def _call(self, what: int, k: int, t: float) -> None:
+        c = self.c
+        self._ev(what, k, t, c.per, c.off, c.xs, c.z, c.sig, c.dx, c.ubuf, c.gidx, c.recs)
+
+    def outputs(self, k: int, t: float, major: bool) -> None:
+        self._call(0 if major else 3, k, t)
+
+    def derivatives(self, t: float) -> np.ndarray:
+        self._call(4, 0, t)
+        return self.dx
+
+    def updates(self, k: int, t: float) -> None:
+        self._call(1, k, t)
+
+    def check_finite(self, t: float) -> None:
+        if np.isfinite(self.sig).all() and np.isfinite(self.xs).all():
+            return
+        raise self.c.fail(int(round(t / self.plan.h)), t)
+
+    def state(self) -> dict[str, Any]:
+        return {"x": self.x.copy(), "z": self.z.copy()}
+
+
+# --------------------------------------------------------------------------------------
+# fixed-step driver
+# --------------------------------------------------------------------------------------
+Progress = Callable[[int], None]
+
+#: bytes of log rows kept in memory per chunk when streaming (configurable per run)
+DEFAULT_CHUNK_BUDGET = 64 * 2**20
+
+
+class Sink:
+    """Receives the log rows of each chunk."""
+
+    def write(self, t: np.ndarray, d: np.ndarray) -> None:  # pragma: no cover - interface
+        raise NotImplementedError
+
+
+class RecorderSink(Sink):
+    """Copies chunks into an engine :class:`~blocksim.recorder.Recorder`."""
+
+    def __init__(self, rec: Any):
+        self.rec = rec
+
+    def write(self, t: np.ndarray, d: np.ndarray) -> None:
+        rec = self.rec
+        n = t.shape[0]
+        while rec.count + n > len(rec.time):
+            rec._grow()
+        rec.time[rec.count:rec.count + n] = t
+        rec.data[rec.count:rec.count + n] = d
+        rec.count += n
+
+
+def run_fixed_numba(c: Compiled, sink: Sink, progress: Progress | None = None,
+                    chunk_budget: int = DEFAULT_CHUNK_BUDGET,
+                    chunk_ticks: int | None = None) -> int:
+    """Run the whole plan through the compiled loop in chunks (state carried in ``c``).
+
+    A chunk's log rows fit ``chunk_budget`` bytes. Chunks grow until one takes about
+    0.2 s of wall time (few calls for short runs, Ctrl-C and progress stay responsive for
+    long ones); with ``progress`` a chunk is at most 1 % of the run. Returns the number of
+    chunks.
+    """
+    plan = c.plan
+    n = plan.n_steps
+    every = plan.log_every
+    row_bytes = 8 * (1 + plan.log_idx.size)
+    max_ticks = max(1, chunk_budget // row_bytes) * every
+    if progress is not None:
+        max_ticks = min(max_ticks, max(every, (n + 1) // 100 + 1))
+    step = min(max_ticks, chunk_ticks or 20000)
+    rows_max = max_ticks // every + 2
+    logt = np.zeros(rows_max)
+    logd = np.zeros((rows_max, plan.log_idx.size))
+    k = 0
+    chunks = 0
+    while k <= n:
+        k1 = min(n + 1, k + step)
+        t0 = time.perf_counter()
+        status, k_done, rows = c.run_chunk(k, k1, logt, logd)
+        dt = time.perf_counter() - t0
+        chunks += 1
+        if rows:
+            sink.write(logt[:rows], logd[:rows])
+        if status:
+            raise c.fail(k_done)
+        k = k_done
+        if progress is not None:
+            progress(min(k, n))
+        if chunk_ticks is None and dt < 0.1:
+            step = int(min(max_ticks, step * 4))
+    return chunks
+
+
+class CsvSink(Sink):
+    """Appends chunks to a CSV file (the format of :meth:`Results.write`)."""
+
+    def __init__(self, path: Path, columns: list[str]):
+        self.path = path
+        self.fh = open(path, "w", encoding="utf-8")  # noqa: SIM115 - closed by close()
+        self.fh.write(",".join(["time", *columns]) + "\n")
+        self.rows = 0
+        self.last_t = float("nan")
+
+    def write(self, t: np.ndarray, d: np.ndarray) -> None:
+        np.savetxt(self.fh, np.column_stack([t, d]), delimiter=",", fmt="%.17g")
+        self.rows += t.shape[0]
+        self.last_t = float(t[-1])
+
+    def close(self) -> None:
+        self.fh.close()
+
+
+def run_to_file(source: Any, path: str | Path, t_end: float | None = None,
+                overrides: dict[str, Any] | None = None, solver: dict[str, Any] | None = None,
+                memory_budget: int = DEFAULT_CHUNK_BUDGET,
+                progress: Callable[[float, float], None] | None = None) -> dict[str, Any]:
+    """Run a fixed-step diagram on the numba backend, streaming the log to a CSV file.
+
+    At most ``memory_budget`` bytes of log rows are held in memory (one chunk); each chunk
+    is appended to ``path`` as soon as it is computed, so memory stays bounded however
+    long ``t_end`` is. Metadata goes beside it (``<name>.meta.json``). On a failed run the
+    rows computed so far are kept and the :class:`SimulationError` is raised.
+    Returns a summary: rows, chunks, wall and compile times.
+    """
+    import json
+
+    from .. import api
+    from ..errors import BlocksimError
+    from ..plan import make_plan
+
+    path = Path(path)
+    if path.suffix.lower() != ".csv":
+        raise BlocksimError(f"streaming writes CSV files; got '{path.suffix}' for {path}")
+    checked = api.load(source, overrides, solver)
+    s = checked.model.solver
+    if not s.fixed_step:
+        raise BlocksimError("streaming to a file needs a fixed-step solver (euler, heun, rk4)")
+    p = make_plan(checked, t_end)
+    c = prepare(p, s.method)
+    meta = api._metadata(checked, p, "numba")
+    meta["compile_s"] = c.t_compile
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.part")
+    sink = CsvSink(tmp, list(p.log_columns))
+    tick = None if progress is None else (lambda k: progress(k * p.h, p.t_end))
+    t0 = time.perf_counter()
+    status, message, error, chunks = "ok", "", None, 0
+    try:
+        chunks = run_fixed_numba(c, sink, tick, chunk_budget=memory_budget)
+    except SimulationError as exc:
+        status, message, error = "failed", str(exc), exc
+    finally:
+        sink.close()
+        os.replace(tmp, path)
+    meta.update(wall_time_s=time.perf_counter() - t0, status=status, message=message,
+                streamed=True, memory_budget=memory_budget)
+    path.with_suffix(".meta.json").write_text(json.dumps(meta, indent=2, default=str))
+    if error is not None:
+        raise error
+    return {"rows": sink.rows, "chunks": chunks, "wall_time_s": meta["wall_time_s"],
+            "compile_s": c.t_compile, "path": path}
+
+
+def check_compilable(plan: Plan) -> NotCompilable | None:
+    """None if every kernel of the plan compiles, else the first failure (naming the block)."""
+    try:
+        _kernel_types(plan)
+    except NotCompilable as exc:
+        return exc
+    return None
+
+
+def prepare(plan: Plan, method: str, cache: bool = True, variable: bool = False) -> Compiled:
+    """Generate, load and compile (or load from the disk cache) a plan's compiled run."""
+    c = Compiled(plan, method if method in TABLEAUX else "euler", cache=cache)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", category=_numba_warning())
+        c.compile(variable=variable)
+    return c
+
+
+def _numba_warning() -> type[Warning]:
+    from numba.core.errors import NumbaWarning
+
+    return NumbaWarning
+
+
+def select(plan: Plan, method: str, fixed_step: bool, backend: str
+           ) -> tuple[Compiled | None, str]:
+    """The compiled run for ``backend`` "numba" or "auto" (None: use python), and a note.
+
+    "numba" raises when a block's kernel does not compile; "auto" falls back to the
+    python backend, warning with the block's name.
+    """
+    from ..errors import BlocksimError
+
+    try:
+        return prepare(plan, method, variable=not fixed_step), ""
+    except NotCompilable as exc:
+        if backend == "numba":
+            raise BlocksimError(f"--backend numba: {exc}") from None
+        note = f"running on the python backend: {exc}"
+        warnings.warn(note, stacklevel=3)
+        return None, note

@@ -1,0 +1,203 @@
+"""The compiled backend gives the python backend's results, compiles once, names failures."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import blocksim
+from blocksim.backends import numba_backend as nb
+from blocksim.errors import SimulationError
+from blocksim.yamlio import load_yaml
+
+DIAGRAMS = Path(__file__).parents[3] / "diagrams"
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _cache_dir(tmp_path_factory):
+    """Generated modules and numba's cache in a temporary folder (not the user's)."""
+    old = os.environ.get("BLOCKSIM_CACHE_DIR")
+    os.environ["BLOCKSIM_CACHE_DIR"] = str(tmp_path_factory.mktemp("nbcache"))
+    yield
+    if old is None:
+        os.environ.pop("BLOCKSIM_CACHE_DIR", None)
+    else:
+        os.environ["BLOCKSIM_CACHE_DIR"] = old
+
+
+def runnable() -> list[Path]:
+    out = []
+    for path in sorted(DIAGRAMS.rglob("*.yaml")):
+        raw = load_yaml(path)
+        if "blocks" in raw and not raw.get("inports") and not raw.get("outports"):
+            out.append(path)
+    return out
+
+
+def assert_same(a, b) -> None:
+    assert a.columns == b.columns
+    np.testing.assert_array_equal(a.time, b.time)
+    scale = np.maximum(np.abs(a.data), np.abs(b.data))
+    diff = np.abs(a.data - b.data)
+    ok = (diff <= 1e-12 * scale) | (a.data == b.data)
+    assert ok.all(), f"max rel diff {np.max(diff / np.where(scale > 0, scale, 1)):.3g}"
+
+
+@pytest.mark.parametrize("path", runnable(), ids=lambda p: str(p.relative_to(DIAGRAMS)))
+def test_shipped_diagram_same_on_both_backends(path):
+    checked = blocksim.load(path)
+    t_end = min(checked.model.solver.t_end, 400 * checked.base_step)
+    ref = blocksim.run(checked, t_end=t_end, backend="python")
+    res = blocksim.run(checked, t_end=t_end, backend="numba")
+    assert res.metadata["backend"] == "numba"
+    assert_same(ref, res)
+
+
+# --- a small diagram used by the tests below ----------------------------------------------
+def rl_loop(kp: float = 1.95, t_end: float = 0.01) -> dict:
+    """Step → PI (62.5 µs) → L·di/dt = u − R·i as a first-order lag, rk4 at 62.5 µs."""
+    return {
+        "blocksim": 1,
+        "parameters": {"kp": kp, "L": 1.3e-3, "R": 0.0267},
+        "blocks": {
+            "ref": {"type": "sources.step", "params": {"t_step": 1e-3, "final": 100.0}},
+            "err": {"type": "math.sum", "params": {"signs": "+-"}},
+            "pi": {"type": "discrete.pi", "params": {"Ts": 62.5e-6, "kp": "kp", "ki": 2925.0}},
+            "plant": {"type": "linear.first_order", "params": {"tau": "L/R", "K": "1/R"}},
+        },
+        "connections": ["ref.y -> err.u1", "plant.y -> err.u2", "err.y -> pi.e",
+                        "pi.y -> plant.u"],
+        "solver": {"method": "rk4", "step": 62.5e-6, "t_end": t_end},
+    }
+
+
+@pytest.mark.parametrize("method", ["euler", "heun", "rk4"])
+def test_every_fixed_step_method_matches(method):
+    d = rl_loop()
+    d["solver"]["method"] = method
+    assert_same(blocksim.run(d, backend="python"), blocksim.run(d, backend="numba"))
+
+
+def test_a_parameter_change_does_not_recompile():
+    base = blocksim.run(rl_loop(), backend="numba")
+    count = nb.COMPILE_COUNT
+    changed = blocksim.run(rl_loop(), backend="numba", overrides={"kp": 0.5})
+    longer = blocksim.run(rl_loop(), backend="numba", t_end=0.02)
+    assert nb.COMPILE_COUNT == count  # same structure: the compiled loop is reused
+    # ... and the new values were used: the response differs, and equals the python run
+    assert not np.allclose(changed["plant.y"], base["plant.y"])
+    assert_same(changed, blocksim.run(rl_loop(), backend="python", overrides={"kp": 0.5}))
+    assert len(longer.time) == 2 * len(base.time) - 1
+
+
+def test_a_structure_change_compiles_a_new_loop():
+    count = nb.COMPILE_COUNT
+    d = rl_loop()
+    d["blocks"]["extra"] = {"type": "math.gain", "params": {"k": 2.0}}
+    d["connections"].append("plant.y -> extra.u")
+    blocksim.run(d, backend="numba")
+    assert nb.COMPILE_COUNT == count + 1
+
+
+_SCRIPT = """
+import sys, time
+t0 = time.perf_counter()
+import blocksim
+from blocksim import api, plan
+from blocksim.backends import numba_backend as nb
+d = {diagram!r}
+p = plan.make_plan(api.load(d))
+c = nb.prepare(p, "rk4")
+print(nb.COMPILE_COUNT, sum(c.fn.stats.cache_hits.values()))
+"""
+
+
+def test_second_run_in_a_new_process_loads_from_the_disk_cache(tmp_path):
+    env = {**os.environ, "BLOCKSIM_CACHE_DIR": str(tmp_path)}
+    script = _SCRIPT.format(diagram=rl_loop())
+    first = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True,
+                           text=True, check=True).stdout.split()
+    second = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True,
+                            text=True, check=True).stdout.split()
+    assert first == ["1", "0"]  # compiled
+    assert second == ["0", "1"]  # loaded from the cache, nothing compiled
+
+
+def test_non_finite_value_is_reported_like_the_python_backend():
+    d = {
+        "blocksim": 1,
+        "blocks": {
+            "ramp": {"type": "sources.step", "params": {"t_step": 2e-3, "initial": 1.0,
+                                                          "final": 0.0}},
+            "one": {"type": "sources.constant", "params": {"value": 1.0}},
+            "div": {"type": "math.product", "params": {"ops": "*/"}},
+            "lag": {"type": "linear.first_order", "params": {"tau": 0.1}},
+        },
+        "connections": ["one.y -> div.u1", "ramp.y -> div.u2", "div.y -> lag.u"],
+        "solver": {"method": "rk4", "step": 1e-4, "t_end": 0.01},
+    }
+    errors = {}
+    for backend in ("python", "numba"):
+        with pytest.raises(SimulationError) as info:
+            blocksim.run(d, backend=backend)
+        errors[backend] = info.value
+    assert str(errors["numba"]) == str(errors["python"])
+    assert "'div'" in str(errors["numba"]) and "div.y" in str(errors["numba"])
+    assert errors["numba"].results.status == "failed"
+    assert_same(errors["python"].results, errors["numba"].results)
+
+
+def _not_compilable_output(t, x, z, u, p, y):
+    y[0] = float(str(u[0]))  # str() of a float: not supported by numba
+
+
+@blocksim.register("tests.not_compilable")
+class NotCompilable(blocksim.Block):
+    """Test block whose kernel numba cannot compile."""
+
+    inputs = (blocksim.Port("u", 1),)
+    outputs = (blocksim.Port("y", 1),)
+    output = staticmethod(_not_compilable_output)
+
+
+def test_auto_falls_back_to_python_naming_the_block():
+    d = rl_loop()
+    d["blocks"]["odd"] = {"type": "tests.not_compilable"}
+    d["connections"].append("plant.y -> odd.u")
+    with pytest.warns(UserWarning, match="'odd'"):
+        res = blocksim.run(d, backend="auto")
+    assert res.metadata["backend"] == "python"
+    assert "odd" in res.metadata["backend_note"]
+    with pytest.raises(blocksim.BlocksimError, match="block 'odd' .*output kernel"):
+        blocksim.run(d, backend="numba")
+
+
+def test_progress_is_reported_from_the_compiled_loop():
+    seen = []
+    blocksim.run(rl_loop(t_end=0.05), backend="numba", progress=lambda t, t_end: seen.append(t))
+    assert len(seen) >= 10 and seen == sorted(seen) and seen[-1] == pytest.approx(0.05)
+
+
+def test_streaming_writes_the_same_rows_in_chunks(tmp_path):
+    out = tmp_path / "run.csv"
+    ref = blocksim.run(rl_loop(), backend="numba")
+    info = nb.run_to_file(rl_loop(), out, memory_budget=1024)
+    assert info["chunks"] > 3 and info["rows"] == len(ref.time)
+    table = np.loadtxt(out, delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(table[:, 0], ref.time)
+    np.testing.assert_array_equal(table[:, 1:], ref.data)
+    assert out.with_suffix(".meta.json").exists()
+
+
+def test_variable_step_runs_compiled_and_matches():
+    d = rl_loop()
+    d["solver"] = {"method": "RK45", "t_end": 0.005, "rtol": 1e-8, "atol": 1e-10}
+    ref = blocksim.run(d, backend="python")
+    res = blocksim.run(d, backend="numba")
+    assert res.metadata["backend"] == "numba"
+    assert_same(ref, res)
