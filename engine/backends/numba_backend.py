@@ -47,7 +47,7 @@ from ..plan import BlockPlan, Plan
 from ..solvers import TABLEAUX
 
 #: bump when the generated code changes shape (it is part of the cache key)
-CODEGEN_VERSION = 5
+CODEGEN_VERSION = 7
 
 #: number of compilations of generated run functions in this process (tests read it)
 COMPILE_COUNT = 0
@@ -82,7 +82,7 @@ def _helper_functions(fn: types.FunctionType) -> dict[str, types.FunctionType]:
 
 #: kernels (with their helpers) up to this many bytes of bytecode are inlined into the
 #: generated loop; larger ones are compiled once and called (compile time stays bounded)
-INLINE_MAX = 700
+INLINE_MAX = 1100
 
 
 def code_size(fn: types.FunctionType, seen: set | None = None) -> int:
@@ -115,7 +115,7 @@ def jit_tree(fn: types.FunctionType) -> Any:
     clone.__module__ = fn.__module__
     clone.__qualname__ = fn.__qualname__
     inline = "always" if code_size(fn) <= INLINE_MAX else "never"
-    jitted = numba.njit(inline=inline, error_model="numpy")(clone)
+    jitted = numba.njit(inline=inline, error_model="numpy", _nrt=False)(clone)
     _JITTED[fn] = jitted
     return jitted
 
@@ -230,8 +230,11 @@ class _Gen:
         self.kinds_used: set[tuple[str, int]] = set()
         self.group_views: dict[int, list[str]] = {}
         self.group_ids: dict[tuple, int] = {}
+        self.group_rows: dict[int, np.ndarray] = {}
+        self.group_lens: dict[int, list[set[int]]] = {}
         self.group_slots: list[tuple] = []
         self._layout()
+        self.stage_minor = self._stage_minor()
 
     def kname(self, fn: Any) -> str:
         if fn not in self.kernel_names:
@@ -345,25 +348,44 @@ class _Gen:
                     gv.append(f"F{g}_{q} = G{g}[{col}]")
                     col += 1
             self.group_views[g] = gv
+            self.group_rows[g] = np.array(rows, dtype=np.int64)
+            self.group_lens[g] = [
+                {int(np.asarray(self.plan.blocks[i].record[q]).size) for i in members}
+                for q in range(len(specs))]
         g = self.group_ids[gkey]
         self.groups_used.add(g)
         rname = f"R{g}"
         args = []
         for q, spec in enumerate(specs):
-            if spec[0] == "a1":
+            lens = self.group_lens[g][q]
+            if spec[0] == "a1" and len(lens) == 1:  # equal lengths: constant slices
+                n = lens.pop()
+                self.group_lens[g][q] = {n}
+                args.append(f"F{g}_{q}[{n} * j:{n} * j + {n}]")
+            elif spec[0] == "a1":
                 args.append(f"F{g}_{q}[O{g}_{q}[j]:O{g}_{q}[j + 1]]")
             else:
                 args.append(f"F{g}_{q}[j]")
+        rows = self.group_rows[g]
+
+        def b(c: int) -> str:
+            """Column c of the bounds: an affine expression of j when it is one."""
+            col = rows[:, c]
+            d = int(col[1] - col[0]) if len(col) > 1 else 0
+            if np.array_equal(col, col[0] + d * np.arange(len(col))):
+                return f"{int(col[0])}" if d == 0 else f"({int(col[0])} + {d} * j)"
+            return f"B{g}[j, {c}]"
+
         gather = self.u_mode[members[0]][0] == "gather"
         src = "ubuf" if gather else "sig"
-        last = {"out": f", sig[B{g}[j, 6]:B{g}[j, 7]]", "der": f", dx[B{g}[j, 0]:B{g}[j, 1]]",
+        last = {"out": f", sig[{b(6)}:{b(7)}]", "der": f", dx[{b(0)}:{b(1)}]",
                 "upd": ""}[what]
         body = []
         if gather:
-            body += [f"for q in range(B{g}[j, 8], B{g}[j, 9]):",
-                     f"    ubuf[B{g}[j, 4] + q - B{g}[j, 8]] = sig[gidx[q]]"]
-        body.append(f"{k}({t}, xs[B{g}[j, 0]:B{g}[j, 1]], z[B{g}[j, 2]:B{g}[j, 3]], "
-                    f"{src}[B{g}[j, 4]:B{g}[j, 5]], {rname}({', '.join(args)}){last})")
+            body += [f"for q in range({b(8)}, {b(9)}):",
+                     f"    ubuf[{b(4)} + q - {b(8)}] = sig[gidx[q]]"]
+        body.append(f"{k}({t}, xs[{b(0)}:{b(1)}], z[{b(2)}:{b(3)}], "
+                    f"{src}[{b(4)}:{b(5)}], {rname}({', '.join(args)}){last})")
         return [f"for j in range({len(members)}):", *("    " + s for s in body)]
 
     def calls(self, what: str, blocks: list[int], t: str, guard: bool) -> list[str]:
@@ -421,8 +443,32 @@ class _Gen:
         blocks = [i for i in self.plan.order if self.plan.blocks[i].has_output]
         return self.calls("out", blocks, "t", guard=True)
 
-    def minor_outputs(self, t: str) -> list[str]:
-        return self.calls("out", self.plan.minor, t, guard=False)
+    def minor_outputs(self, t: str, stage: bool = False) -> list[str]:
+        return self.calls("out", self.stage_minor if stage else self.plan.minor, t,
+                          guard=False)
+
+    def _stage_minor(self) -> list[int]:
+        """Continuous-rate blocks a derivative depends on (the others need no stage value).
+
+        Outputs not read, directly or through other continuous blocks, by a derivative
+        kernel cannot change the step's result and are recomputed at the next tick
+        anyway, so RK stages skip them.
+        """
+        plan = self.plan
+        owner = {}
+        for bp in plan.blocks:
+            for s in range(bp.y[0], bp.y[1]):
+                owner[s] = bp.index
+        minor = set(plan.minor)
+        need: set[int] = set()
+        stack = [int(s) for i in plan.derivs for s in plan.blocks[i].in_idx]
+        while stack:
+            b = owner.get(stack.pop())
+            if b is None or b in need or b not in minor:
+                continue
+            need.add(b)
+            stack.extend(int(s) for s in plan.blocks[b].in_idx)
+        return [i for i in plan.minor if i in need]
 
     def derivatives(self, t: str) -> list[str]:
         return self.calls("der", self.plan.derivs, t, guard=False)
@@ -444,10 +490,10 @@ class _Gen:
                     out += [f"for m in range({nx}):", f"    xs[m] += ca[{i}, {j}] * st[{j}, m]"]
             out.append(f"ti = (k + cc[{i}]) * h")
             if self.split:
-                out.append("minor_pass(ti, xs, z, sig, dx, ubuf, gidx, recs)")
+                out.append("stage_pass(ti, xs, z, sig, dx, ubuf, gidx, recs)")
                 out.append("deriv_pass(ti, xs, z, sig, dx, ubuf, gidx, recs)")
             else:
-                out += self.minor_outputs("ti")
+                out += self.minor_outputs("ti", stage=True)
                 out += self.derivatives("ti")
             out += [f"for m in range({nx}):", f"    st[{i}, m] = dx[m]"]
         for i in range(tab.stages):
@@ -467,7 +513,7 @@ class _Gen:
     def stage_size(self) -> int:
         """Bytecode inlined by one minor-outputs-and-derivatives pass (split criterion)."""
         n = 0
-        for lst, attr in ((self.plan.minor, "output"), (self.plan.derivs, "derivative")):
+        for lst, attr in ((self.stage_minor, "output"), (self.plan.derivs, "derivative")):
             for i in lst:
                 s = code_size(getattr(self.plan.blocks[i].block, attr))
                 n += s if s <= INLINE_MAX else 50
@@ -479,7 +525,7 @@ class _Gen:
         self.begin()
         body = make_body()
         ind = "    "
-        return ["", "", "@njit(cache=CACHE, error_model='numpy', nogil=True)", header,
+        return ["", "", "@njit(cache=CACHE, error_model='numpy', nogil=True, _nrt=False)", header,
                 *(ind + s for s in self.views()), *(ind + s for s in pre or []),
                 *(ind + s for s in body)]
 
@@ -497,6 +543,8 @@ class _Gen:
                  "from numba import njit"]
         lines += self.function(f"def minor_pass(t, {args}):",
                                lambda: [*self.minor_outputs("t"), "return 0"])
+        lines += self.function(f"def stage_pass(t, {args}):",
+                               lambda: [*self.minor_outputs("t", stage=True), "return 0"])
         lines += self.function(f"def deriv_pass(t, {args}):",
                                lambda: [*self.derivatives("t"), "return 0"])
 
@@ -668,7 +716,7 @@ def _probe(fn: Any, argtypes: tuple) -> None:
     for name, helper in _helper_functions(fn).items():
         g[name] = jit_tree(helper)
     clone = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-    numba.njit(error_model="numpy")(clone).compile(argtypes)
+    numba.njit(error_model="numpy", _nrt=False)(clone).compile(argtypes)
     _PROBED[key] = True
 
 
