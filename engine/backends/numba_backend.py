@@ -974,7 +974,10 @@ class CsvSink(Sink):
         self.last_t = float("nan")
 
     def write(self, t: np.ndarray, d: np.ndarray) -> None:
-        np.savetxt(self.fh, np.column_stack([t, d]), delimiter=",", fmt="%.17g")
+        fmt = ",".join(["%.17g"] * (1 + d.shape[1]))
+        for a in range(0, t.shape[0], 1024):  # small pieces: little memory beyond the chunk
+            tt, dd = t[a:a + 1024].tolist(), d[a:a + 1024].tolist()
+            self.fh.write("".join(fmt % (ti, *di) + "\n" for ti, di in zip(tt, dd, strict=True)))
         self.rows += t.shape[0]
         self.last_t = float(t[-1])
 
@@ -988,7 +991,8 @@ def run_to_file(source: Any, path: str | Path, t_end: float | None = None,
                 progress: Callable[[float, float], None] | None = None) -> dict[str, Any]:
     """Run a fixed-step diagram on the numba backend, streaming the log to a CSV file.
 
-    At most ``memory_budget`` bytes of log rows are held in memory (one chunk); each chunk
+    At most ``memory_budget`` bytes of log data are held in memory (one chunk of rows, 3/4
+    of the budget, and the text of a piece of it being written); each chunk
     is appended to ``path`` as soon as it is computed, so memory stays bounded however
     long ``t_end`` is. Metadata goes beside it (``<name>.meta.json``). On a failed run the
     rows computed so far are kept and the :class:`SimulationError` is raised.
@@ -1018,7 +1022,8 @@ def run_to_file(source: Any, path: str | Path, t_end: float | None = None,
     t0 = time.perf_counter()
     status, message, error, chunks = "ok", "", None, 0
     try:
-        chunks = run_fixed_numba(c, sink, tick, chunk_budget=memory_budget)
+        # 3/4 of the budget for the chunk's rows, the rest for formatting them as text
+        chunks = run_fixed_numba(c, sink, tick, chunk_budget=max(1, 3 * memory_budget // 4))
     except SimulationError as exc:
         status, message, error = "failed", str(exc), exc
     finally:

@@ -1,0 +1,77 @@
+"""Compile once, cache on disk: time before the first step, first and second process.
+
+For each workload, two fresh Python processes run the same diagram with the numba
+backend and a shared, initially empty cache folder. Each reports the time from process
+start (interpreter up, before ``import blocksim``) to the moment the compiled loop is
+ready to take its first step, split into imports, load + plan, and generate + compile (or
+load from the cache). The issue's target: the second process ≤ 1 s before its first step.
+
+    python tests/benchmarks/bench_cache.py
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _bench_common import table, w1_diagram, w2_diagram  # noqa: E402
+
+ROOT = Path(__file__).parents[2]
+
+CHILD = r"""
+import json, sys, time
+t0 = time.perf_counter()
+sys.path.insert(0, {bench!r})
+import blocksim
+from blocksim import api, plan
+from blocksim.backends import numba_backend as nb
+t1 = time.perf_counter()
+source = {source!r}
+if isinstance(source, str) and source.startswith("W"):
+    import _bench_common as bc
+    source = bc.w1_diagram() if source == "W1" else bc.w2_diagram(int(source[3:]))
+checked = api.load(source)
+p = plan.make_plan(checked)
+t2 = time.perf_counter()
+c = nb.prepare(p, checked.model.solver.method)
+t3 = time.perf_counter()
+print(json.dumps({{"imports": t1 - t0, "plan": t2 - t1, "compile": t3 - t2,
+                  "compiled": nb.COMPILE_COUNT, "hits": sum(c.fn.stats.cache_hits.values())}}))
+"""
+
+
+def child(source: str, cache: str) -> dict:
+    code = CHILD.format(bench=str(Path(__file__).parent), source=source)
+    env = {**os.environ, "BLOCKSIM_CACHE_DIR": cache}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    work = [("W1 PI loop", "W1"), ("W2 N=200", "W2:200")]
+    case1 = ROOT / "diagrams" / "thesis" / "case1_pmsm_models.yaml"
+    if case1.exists():
+        work.append(("W3 thesis case 1", str(case1)))
+    rows = []
+    for name, src in work:
+        cache = tempfile.mkdtemp(prefix="bs_cache_")
+        for run in ("first", "second"):
+            r = child(src, cache)
+            total = r["imports"] + r["plan"] + r["compile"]
+            rows.append([name, run, f"{r['imports']:.2f}", f"{r['plan']:.3f}",
+                         f"{r['compile']:.2f}", f"{total:.2f}",
+                         "compiled" if r["compiled"] else f"cache hit ({r['hits']})"])
+    print("time before the first step, each run a new process sharing one cache folder (s)")
+    print(table(rows, ["workload", "process", "imports", "load+plan", "compile/load",
+                       "total", "how"]))
+    _ = (w1_diagram, w2_diagram)
+
+
+if __name__ == "__main__":
+    main()
