@@ -64,6 +64,10 @@ class NotCompilable(Exception):
                          f"with numba: {reason}")
 
 
+class CompileFailed(Exception):
+    """The generated loop did not compile although every kernel does (a backend bug)."""
+
+
 # --------------------------------------------------------------------------------------
 # kernels and their helpers → numba dispatchers
 # --------------------------------------------------------------------------------------
@@ -795,29 +799,22 @@ class Compiled:
         sig = tuple(typeof(a) for a in args)
         with _lock:
             before = len(fn.signatures)
+            hits = sum(fn.stats.cache_hits.values())
             if sig not in [tuple(s) for s in fn.signatures]:
                 try:
                     fn.compile(sig)
                 except Exception as exc:
                     _kernel_types(self.plan)  # names the offending block if it is one
-                    raise SimulationError(f"the numba backend failed to compile this diagram: "
-                                          f"{str(exc).strip()[:2000]}", 0.0) from exc
+                    raise CompileFailed(f"numba could not compile this diagram's loop "
+                                        f"(please report it): {str(exc).strip()[:2000]}"
+                                        ) from exc
             if len(fn.signatures) > before:
-                stats = fn.stats
-                if stats.cache_hits == 0 or stats.cache_misses:
-                    pass
                 # a compile happened unless it came from the disk cache
-                if not self._from_cache(fn):
+                if sum(fn.stats.cache_hits.values()) == hits:
                     COMPILE_COUNT += 1
                     self.compiled_now = True
         self.t_compile = time.perf_counter() - t0
         return self.t_compile
-
-    @staticmethod
-    def _from_cache(fn: Any) -> bool:
-        hits = sum(fn.stats.cache_hits.values())
-        misses = sum(fn.stats.cache_misses.values())
-        return hits > 0 and misses == 0
 
     # --- running ----------------------------------------------------------------------
     def reset(self) -> None:
@@ -1077,5 +1074,9 @@ def select(plan: Plan, method: str, fixed_step: bool, backend: str
         if backend == "numba":
             raise BlocksimError(f"--backend numba: {exc}") from None
         note = f"running on the python backend: {exc}"
-        warnings.warn(note, stacklevel=3)
-        return None, note
+    except CompileFailed as exc:
+        if backend == "numba":
+            raise BlocksimError(f"--backend numba: {exc}") from None
+        note = f"running on the python backend: {exc}"
+    warnings.warn(note, stacklevel=3)
+    return None, note

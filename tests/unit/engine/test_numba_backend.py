@@ -156,7 +156,6 @@ def _not_compilable_output(t, x, z, u, p, y):
     y[0] = float(str(u[0]))  # str() of a float: not supported by numba
 
 
-@blocksim.register("tests.not_compilable")
 class NotCompilable(blocksim.Block):
     """Test block whose kernel numba cannot compile."""
 
@@ -165,6 +164,18 @@ class NotCompilable(blocksim.Block):
     output = staticmethod(_not_compilable_output)
 
 
+@pytest.fixture
+def not_compilable_block():
+    """Registered only during the test (the block reference must not list it)."""
+    from blocksim import registry
+
+    blocksim.register("tests.not_compilable")(NotCompilable)
+    yield
+    registry._REGISTRY.pop("tests.not_compilable", None)
+    registry._SOURCES.pop("tests.not_compilable", None)
+
+
+@pytest.mark.usefixtures("not_compilable_block")
 def test_auto_falls_back_to_python_naming_the_block():
     d = rl_loop()
     d["blocks"]["odd"] = {"type": "tests.not_compilable"}
