@@ -47,7 +47,7 @@ from ..plan import BlockPlan, Plan
 from ..solvers import TABLEAUX
 
 #: bump when the generated code changes shape (it is part of the cache key)
-CODEGEN_VERSION = 7
+CODEGEN_VERSION = 8
 
 #: number of compilations of generated run functions in this process (tests read it)
 COMPILE_COUNT = 0
@@ -362,15 +362,17 @@ class _Gen:
         args = []
         for q, spec in enumerate(specs):
             lens = self.group_lens[g][q]
-            if spec[0] == "a1" and len(lens) == 1:  # equal lengths: constant slices
-                n = lens.pop()
-                self.group_lens[g][q] = {n}
-                args.append(f"F{g}_{q}[{n} * j:{n} * j + {n}]")
+            if spec[0] == "a1" and len(lens) == 1 and next(iter(lens)) > 0:  # equal lengths
+                n = next(iter(lens))
+                self.group_views[g].append(
+                    f"F{g}_{q}r = F{g}_{q}.reshape(({len(members)}, {n}))")
+                args.append(f"F{g}_{q}r[j]")
             elif spec[0] == "a1":
                 args.append(f"F{g}_{q}[O{g}_{q}[j]:O{g}_{q}[j + 1]]")
             else:
                 args.append(f"F{g}_{q}[j]")
         rows = self.group_rows[g]
+        m = len(members)
 
         def b(c: int) -> str:
             """Column c of the bounds: an affine expression of j when it is one."""
@@ -380,16 +382,36 @@ class _Gen:
                 return f"{int(col[0])}" if d == 0 else f"({int(col[0])} + {d} * j)"
             return f"B{g}[j, {c}]"
 
+        def view(arr: str, c0: int) -> str:
+            """The members' slices of ``arr`` (bounds in columns c0, c0 + 1).
+
+            Equal widths laid out back to back: rows of a 2-D view made before the loop
+            (no slice arithmetic per call); one common slice: that view; else a slice.
+            """
+            start, stop = rows[:, c0], rows[:, c0 + 1]
+            w = stop - start
+            if np.all(w == w[0]):
+                w0, s0 = int(w[0]), int(start[0])
+                name = f"V{g}_{arr}_{c0}"
+                if np.all(start == s0):
+                    self.group_views[g].append(f"{name} = {arr}[{s0}:{s0 + w0}]")
+                    return name
+                if w0 > 0 and np.array_equal(start, s0 + w0 * np.arange(m)):
+                    self.group_views[g].append(
+                        f"{name} = {arr}[{s0}:{s0 + m * w0}].reshape(({m}, {w0}))")
+                    return f"{name}[j]"
+            return f"{arr}[{b(c0)}:{b(c0 + 1)}]"
+
         gather = self.u_mode[members[0]][0] == "gather"
         src = "ubuf" if gather else "sig"
-        last = {"out": f", sig[{b(6)}:{b(7)}]", "der": f", dx[{b(0)}:{b(1)}]",
-                "upd": ""}[what]
+        last = {"out": f", {view('sig', 6)}", "der": f", {view('dx', 0)}", "upd": ""}[what]
         body = []
         if gather:
             body += [f"for q in range({b(8)}, {b(9)}):",
                      f"    ubuf[{b(4)} + q - {b(8)}] = sig[gidx[q]]"]
-        body.append(f"{k}({t}, xs[{b(0)}:{b(1)}], z[{b(2)}:{b(3)}], "
-                    f"{src}[{b(4)}:{b(5)}], {rname}({', '.join(args)}){last})")
+        body.append(f"{k}({t}, {view('xs', 0)}, {view('z', 2)}, "
+                    f"{view(src, 4)}, {rname}({', '.join(args)}){last})")
+        self.group_views[g] = list(dict.fromkeys(self.group_views[g]))
         return [f"for j in range({len(members)}):", *("    " + s for s in body)]
 
     def calls(self, what: str, blocks: list[int], t: str, guard: bool) -> list[str]:
@@ -936,6 +958,7 @@ def run_fixed_numba(c: Compiled, sink: Sink, progress: Progress | None = None,
     max_ticks = max(1, chunk_budget // row_bytes) * every
     if progress is not None:
         max_ticks = min(max_ticks, max(every, (n + 1) // 100 + 1))
+    max_ticks = min(max_ticks, n + 1)
     step = min(max_ticks, chunk_ticks or 20000)
     rows_max = max_ticks // every + 2
     logt = np.zeros(rows_max)
