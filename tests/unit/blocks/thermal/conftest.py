@@ -2,28 +2,8 @@
 
 from __future__ import annotations
 
-import types
-
 import numpy as np
 import pytest
-
-_COMPILED: dict = {}
-
-
-def njit_with_helpers(fn):
-    """numba.njit of a kernel whose module-level blocksim helpers are compiled too."""
-    import numba
-
-    if fn in _COMPILED:
-        return _COMPILED[fn]
-    g = dict(fn.__globals__)
-    for name in fn.__code__.co_names:
-        obj = g.get(name)
-        if isinstance(obj, types.FunctionType) and obj.__module__.startswith("blocksim"):
-            g[name] = njit_with_helpers(obj)
-    clone = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-    _COMPILED[fn] = numba.njit(clone)
-    return _COMPILED[fn]
 
 
 class KernelRunner:
@@ -69,12 +49,11 @@ def rk4(f, x0, h, n):
 
 
 @pytest.fixture(scope="session")
-def lptn_compiled():
+def lptn_compiled(njit_tree):
     """The LPTN kernels compiled once with numba (shared by every network block)."""
-    numba = pytest.importorskip("numba")
     from blocksim.blocks.thermal import lptn
 
-    return {name: numba.njit(getattr(lptn, f"lptn_{name}"))
+    return {name: njit_tree(getattr(lptn, f"lptn_{name}"))
             for name in ("output", "derivative", "update")}
 
 
@@ -86,9 +65,3 @@ def Runner():
 @pytest.fixture(scope="session")
 def integrate_rk4():
     return rk4
-
-
-@pytest.fixture(scope="session")
-def njit_tree():
-    pytest.importorskip("numba")
-    return njit_with_helpers
