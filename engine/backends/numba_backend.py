@@ -49,8 +49,9 @@ from ..solvers import TABLEAUX
 #: bump when the generated code changes shape (it is part of the cache key)
 CODEGEN_VERSION = 8
 
-#: number of compilations of generated run functions in this process (tests read it)
+#: generated run functions compiled / loaded from the disk cache in this process
 COMPILE_COUNT = 0
+LOAD_COUNT = 0
 
 _lock = threading.Lock()
 
@@ -809,7 +810,7 @@ class Compiled:
 
     def compile(self, variable: bool = False) -> float:
         """Compile (or load from the disk cache) the run function; returns seconds spent."""
-        global COMPILE_COUNT
+        global COMPILE_COUNT, LOAD_COUNT
         from numba import typeof
 
         t0 = time.perf_counter()
@@ -835,6 +836,8 @@ class Compiled:
                 if sum(fn.stats.cache_hits.values()) == hits:
                     COMPILE_COUNT += 1
                     self.compiled_now = True
+                else:
+                    LOAD_COUNT += 1
         self.t_compile = time.perf_counter() - t0
         return self.t_compile
 

@@ -1,4 +1,9 @@
-"""The compiled backend gives the python backend's results, compiles once, names failures."""
+"""The compiled backend gives the python backend's results, compiles once, names failures.
+
+The generated loops go to the user's cache folder (``$BLOCKSIM_CACHE_DIR``, default
+``~/.cache/blocksim/numba``), so a second run of the suite loads them instead of
+compiling; entries are keyed by content and never stale.
+"""
 
 from __future__ import annotations
 
@@ -18,16 +23,9 @@ from blocksim.yamlio import load_yaml
 DIAGRAMS = Path(__file__).parents[3] / "diagrams"
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _cache_dir(tmp_path_factory):
-    """Generated modules and numba's cache in a temporary folder (not the user's)."""
-    old = os.environ.get("BLOCKSIM_CACHE_DIR")
-    os.environ["BLOCKSIM_CACHE_DIR"] = str(tmp_path_factory.mktemp("nbcache"))
-    yield
-    if old is None:
-        os.environ.pop("BLOCKSIM_CACHE_DIR", None)
-    else:
-        os.environ["BLOCKSIM_CACHE_DIR"] = old
+def _loops() -> int:
+    """Generated loops compiled or loaded from the disk cache so far in this process."""
+    return nb.COMPILE_COUNT + nb.LOAD_COUNT
 
 
 def runnable() -> list[Path]:
@@ -85,10 +83,10 @@ def test_every_fixed_step_method_matches(method):
 
 def test_a_parameter_change_does_not_recompile():
     base = blocksim.run(rl_loop(), backend="numba")
-    count = nb.COMPILE_COUNT
+    count = _loops()
     changed = blocksim.run(rl_loop(), backend="numba", overrides={"kp": 0.5})
     longer = blocksim.run(rl_loop(), backend="numba", t_end=0.02)
-    assert nb.COMPILE_COUNT == count  # same structure: the compiled loop is reused
+    assert _loops() == count  # same structure: the compiled loop is reused
     # ... and the new values were used: the response differs, and equals the python run
     assert not np.allclose(changed["plant.y"], base["plant.y"])
     assert_same(changed, blocksim.run(rl_loop(), backend="python", overrides={"kp": 0.5}))
@@ -96,12 +94,12 @@ def test_a_parameter_change_does_not_recompile():
 
 
 def test_a_structure_change_compiles_a_new_loop():
-    count = nb.COMPILE_COUNT
+    count = _loops()
     d = rl_loop()
     d["blocks"]["extra"] = {"type": "math.gain", "params": {"k": 2.0}}
     d["connections"].append("plant.y -> extra.u")
     blocksim.run(d, backend="numba")
-    assert nb.COMPILE_COUNT == count + 1
+    assert _loops() == count + 1
 
 
 _SCRIPT = """
