@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import math
-import types
 from pathlib import Path
 
-import numba
 import numpy as np
 import pydantic
 import pytest
@@ -14,6 +12,7 @@ import scipy.linalg
 import yaml
 
 import blocksim
+from blocksim.backends.numba_backend import jit_tree
 from blocksim.blocks.electrical import dc_link as dcl
 
 ROOT = Path(__file__).resolve().parents[4]
@@ -150,24 +149,9 @@ def test_bad_parameters(change, field):
         block(**change)
 
 
-def njit_tree(fn, _done=None):
-    """numba.njit of ``fn`` with every plain module-level function it calls compiled too."""
-    done = {} if _done is None else _done
-    if fn in done:
-        return done[fn]
-    g = dict(fn.__globals__)
-    for name in fn.__code__.co_names:
-        obj = g.get(name)
-        if isinstance(obj, types.FunctionType):
-            g[name] = njit_tree(obj, done)
-    new = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-    done[fn] = numba.njit(new)
-    return done[fn]
-
-
 def test_numba_compiled_equals_python():
     p = block().record()
-    ko, kd = njit_tree(dcl.dc_link_output), njit_tree(dcl.dc_link_derivative)
+    ko, kd = jit_tree(dcl.dc_link_output), jit_tree(dcl.dc_link_derivative)
     z, x, u = np.zeros(0), np.array([37.0, 351.0]), np.array([-80.0])
     y1, y2, d1, d2 = np.zeros(5), np.zeros(5), np.zeros(2), np.zeros(2)
     ko(0.0, x, z, u, p, y1)

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import math
-import types
 from pathlib import Path
 
-import numba
 import numpy as np
 import pytest
 import yaml
 
+from blocksim.backends.numba_backend import jit_tree
 from blocksim.blocks.electrical import device_losses as dl
 
 ROOT = Path(__file__).resolve().parents[4]
@@ -167,24 +166,9 @@ def test_record_checks_operating_choices(dev):
 
 
 # --- numba ------------------------------------------------------------------------------
-def njit_tree(fn, _done=None):
-    """numba.njit of ``fn`` with every plain module-level function it calls compiled too."""
-    done = {} if _done is None else _done
-    if fn in done:
-        return done[fn]
-    g = dict(fn.__globals__)
-    for name in fn.__code__.co_names:
-        obj = g.get(name)
-        if isinstance(obj, types.FunctionType):
-            g[name] = njit_tree(obj, done)
-    new = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-    done[fn] = numba.njit(new)
-    return done[fn]
-
-
 def test_numba_compiled_equals_python(dev):
-    leg = njit_tree(dl.leg_losses)
-    sin = njit_tree(dl.sinusoidal_losses)
+    leg = jit_tree(dl.leg_losses)
+    sin = jit_tree(dl.sinusoidal_losses)
     for sync in (True, False):
         for k in (1.0, 1.25):
             p = rec(dev, sync=sync, k_I=k)

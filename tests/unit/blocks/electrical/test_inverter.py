@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import math
-import types
 from pathlib import Path
 
-import numba
 import numpy as np
 import pytest
 
 import blocksim
+from blocksim.backends.numba_backend import jit_tree
 from blocksim.blocks.electrical import device_losses as dl
 from blocksim.blocks.electrical import inverter as inv
 
@@ -257,25 +256,9 @@ def test_step_averaged_switching_at_a_coarse_step(avg, rl_runs):
 
 
 # --- numba --------------------------------------------------------------------------------
-def njit_tree(fn, _done=None):
-    """numba.njit of ``fn`` with every plain module-level function it calls compiled too."""
-    done = {} if _done is None else _done
-    if fn in done:
-        return done[fn]
-    g = dict(fn.__globals__)
-    for name in fn.__code__.co_names:
-        obj = g.get(name)
-        if isinstance(obj, types.FunctionType):
-            g[name] = njit_tree(obj, done)
-    new = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-    done[fn] = numba.njit(new)
-    return done[fn]
-
-
 def test_numba_compiled_equals_python():
-    done: dict = {}
-    ka = njit_tree(inv.average_output, done)
-    ks = njit_tree(inv.svpwm_output, done)
+    ka = jit_tree(inv.average_output)
+    ks = jit_tree(inv.svpwm_output)
     rng = np.random.default_rng(7)
     for kw in ({}, {"T_j_input": True, "limit": "hexagon", "sync_rect": False}):
         for cls, kp, kc, extra in ((inv.InverterAverage, inv.average_output, ka, {}),

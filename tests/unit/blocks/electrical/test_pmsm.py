@@ -8,34 +8,18 @@ compiled once per module); ``test_diagram_*`` runs the same block through ``bloc
 from __future__ import annotations
 
 import math
-import types
 
-import numba
 import numpy as np
 import pytest
 from pydantic import ValidationError
 
+from blocksim.backends.numba_backend import jit_tree
 from blocksim.blocks.electrical import flux_map as fm
 from blocksim.blocks.electrical import pmsm
 from blocksim.blocks.electrical.transforms import inv_park, park
 
 P, R_S, PSI_F, L_D, L_Q = 4, 0.0267, 0.064, 0.46e-3, 1.3e-3  # Table 2.1
 Z0 = np.zeros(0)
-
-
-def njit_tree(fn, _done=None):
-    """numba.njit of ``fn`` with every plain module-level function it calls compiled too."""
-    done = {} if _done is None else _done
-    if fn in done:
-        return done[fn]
-    g = dict(fn.__globals__)
-    for name in fn.__code__.co_names:
-        obj = g.get(name)
-        if isinstance(obj, types.FunctionType):
-            g[name] = njit_tree(obj, done)
-    new = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-    done[fn] = numba.njit(new)
-    return done[fn]
 
 
 KERNELS = {
@@ -47,8 +31,7 @@ KERNELS = {
 
 @pytest.fixture(scope="module")
 def jit():
-    done: dict = {}
-    return {cls: (njit_tree(o, done), njit_tree(d, done)) for cls, (o, d) in KERNELS.items()}
+    return {cls: (jit_tree(o), jit_tree(d)) for cls, (o, d) in KERNELS.items()}
 
 
 @pytest.fixture(scope="module")

@@ -4,30 +4,14 @@ the documented Park convention, and numba-compiled kernels equal to the Python o
 from __future__ import annotations
 
 import math
-import types
 
-import numba
 import numpy as np
 import pytest
 
+from blocksim.backends.numba_backend import jit_tree
 from blocksim.blocks.electrical import transforms as tr
 
 RNG = np.random.default_rng(11)
-
-
-def njit_tree(fn, _done=None):
-    """numba.njit of ``fn`` with every plain module-level function it calls compiled too."""
-    done = {} if _done is None else _done
-    if fn in done:
-        return done[fn]
-    g = dict(fn.__globals__)
-    for name in fn.__code__.co_names:
-        obj = g.get(name)
-        if isinstance(obj, types.FunctionType):
-            g[name] = njit_tree(obj, done)
-    new = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-    done[fn] = numba.njit(new)
-    return done[fn]
 
 
 def run(kernel, u, n_out):
@@ -95,7 +79,7 @@ def test_ports_metadata():
      (tr.park_output, 3, 2), (tr.inverse_park_output, 3, 2)],
 )
 def test_numba_equals_python(kernel, n_in, n_out):
-    jit = njit_tree(kernel)
+    jit = jit_tree(kernel)
     for _ in range(5):
         u = RNG.normal(size=n_in) * 50
         y_py, y_nb = np.zeros(n_out), np.zeros(n_out)
