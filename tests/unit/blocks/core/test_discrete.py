@@ -5,18 +5,16 @@
 
 from __future__ import annotations
 
-import functools
 import math
-import types
 import warnings
 
-import numba
 import numpy as np
 import pytest
 from pydantic import ValidationError
 from scipy import signal
 
 from blocksim import SampleTime
+from blocksim.backends.numba_backend import jit_tree
 from blocksim.blocks.core.discrete import (
     DiscreteIntegrator,
     DiscretePI,
@@ -28,18 +26,6 @@ from blocksim.blocks.core.discrete import (
 # --------------------------------------------------------------------------------------
 # helpers
 # --------------------------------------------------------------------------------------
-
-
-@functools.cache  # compile each kernel once per test module
-def jit(fn):
-    """numba.njit of a kernel, with the plain module-level helpers it calls compiled too."""
-    g = dict(fn.__globals__)
-    for name in fn.__code__.co_names:
-        obj = g.get(name)
-        if isinstance(obj, types.FunctionType) and obj.__module__.startswith("blocksim"):
-            g[name] = jit(obj)
-    clone = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-    return numba.njit(clone)
 
 
 def make(cls, width=1, **params):
@@ -297,8 +283,8 @@ def test_numba_kernels_equal_python(cls, width, params):
     x = np.zeros(0)
     z_py = rng.normal(size=blk.n_dstates())
     z_nb = z_py.copy()
-    out_nb = jit(blk.output)
-    upd_nb = jit(blk.update) if blk.update is not None else None
+    out_nb = jit_tree(blk.output)
+    upd_nb = jit_tree(blk.update) if blk.update is not None else None
     for _ in range(5):
         u = rng.normal(size=nu)
         y_py, y_nb = np.zeros(ny), np.zeros(ny)

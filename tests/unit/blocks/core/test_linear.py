@@ -6,16 +6,14 @@ it owns the state, calls ``output`` then ``derivative`` at each stage.
 
 from __future__ import annotations
 
-import functools
 import math
-import types
 
-import numba
 import numpy as np
 import pytest
 from pydantic import ValidationError
 from scipy import linalg, signal
 
+from blocksim.backends.numba_backend import jit_tree
 from blocksim.blocks.core.linear import (
     FirstOrder,
     Integrator,
@@ -27,18 +25,6 @@ from blocksim.blocks.core.linear import (
 # --------------------------------------------------------------------------------------
 # helpers
 # --------------------------------------------------------------------------------------
-
-
-@functools.cache  # compile each kernel once per test module
-def jit(fn):
-    """numba.njit of a kernel, with the plain module-level helpers it calls compiled too."""
-    g = dict(fn.__globals__)
-    for name in fn.__code__.co_names:
-        obj = g.get(name)
-        if isinstance(obj, types.FunctionType) and obj.__module__.startswith("blocksim"):
-            g[name] = jit(obj)
-    clone = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-    return numba.njit(clone)
 
 
 def make(cls, widths=None, **params):
@@ -261,11 +247,11 @@ def test_numba_kernels_equal_python(cls, widths, params):
     u = rng.normal(size=nu)
     y_py, y_nb = np.zeros(ny), np.zeros(ny)
     blk.output(0.1, x, z, u, p, y_py)
-    jit(blk.output)(0.1, x, z, u, p, y_nb)
+    jit_tree(blk.output)(0.1, x, z, u, p, y_nb)
     assert np.array_equal(y_py, y_nb)
     d_py, d_nb = np.zeros_like(x), np.zeros_like(x)
     blk.derivative(0.1, x, z, u, p, d_py)
-    jit(blk.derivative)(0.1, x, z, u, p, d_nb)
+    jit_tree(blk.derivative)(0.1, x, z, u, p, d_nb)
     assert np.array_equal(d_py, d_nb)
 
 

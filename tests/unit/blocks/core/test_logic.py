@@ -5,9 +5,7 @@ from __future__ import annotations
 
 import itertools
 import math
-import types
 
-import numba
 import numpy as np
 import pytest
 from pydantic import ValidationError
@@ -16,59 +14,7 @@ import blocksim
 from blocksim import SampleTime
 from blocksim.blocks.core import logic as lg
 
-# --- helpers (compile each kernel once per module) -------------------------------------
-_JIT: dict = {}
-
-
-def jit(fn):
-    """numba.njit of a kernel, with the blocksim helper functions it calls compiled too."""
-    if fn not in _JIT:
-        g = dict(fn.__globals__)
-        for name in fn.__code__.co_names:
-            obj = g.get(name)
-            if isinstance(obj, types.FunctionType) and obj.__module__.startswith("blocksim"):
-                g[name] = jit(obj)
-        clone = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-        _JIT[fn] = numba.njit(clone)
-    return _JIT[fn]
-
-
-def build(cls, input_widths: dict[str, int], **params):
-    blk = cls("blk", cls.Params(**params))
-    widths = dict(input_widths)
-    widths.update(blk.infer_output_widths(dict(input_widths)))
-    msg = blk.check_widths(widths)
-    assert msg is None, msg
-    blk.widths = widths
-    return blk
-
-
-def outputs(blk, u, t: float = 0.0, z=None) -> np.ndarray:
-    """y of the plain kernel, asserted equal to that of the compiled kernel."""
-    ny = sum(blk.widths[p.name] for p in blk.output_ports())
-    u = np.asarray(u, dtype=float)
-    x = np.zeros(blk.n_cstates())
-    z = blk.initial_dstates() if z is None else np.asarray(z, dtype=float)
-    p = blk.record()
-    y1, y2 = np.full(ny, -123.0), np.full(ny, -123.0)
-    blk.output(t, x, z.copy(), u, p, y1)
-    jit(type(blk).output)(t, x, z.copy(), u, p, y2)
-    np.testing.assert_allclose(y2, y1, rtol=1e-14, atol=0, equal_nan=True)
-    return y1
-
-
-def update(blk, u, z, t: float = 0.0) -> np.ndarray:
-    """z after the plain update, asserted equal to the compiled update."""
-    u = np.asarray(u, dtype=float)
-    x = np.zeros(blk.n_cstates())
-    p = blk.record()
-    z1, z2 = np.array(z, dtype=float), np.array(z, dtype=float)
-    blk.update(t, x, z1, u, p)
-    jit(type(blk).update)(t, x, z2, u, p)
-    np.testing.assert_array_equal(z2, z1)
-    return z1
-
-
+# build, outputs, update: fixtures in conftest.py (kernels run plain and numba-compiled, compared)
 PY_OPS = {"==": lambda a, b: a == b, "!=": lambda a, b: a != b, "<": lambda a, b: a < b,
           "<=": lambda a, b: a <= b, ">": lambda a, b: a > b, ">=": lambda a, b: a >= b}
 VALUES = [-1.0, 0.0, 0.5, 2.0, math.nan, math.inf]
@@ -76,7 +22,7 @@ VALUES = [-1.0, 0.0, 0.5, 2.0, math.nan, math.inf]
 
 # --- compare, relational ---------------------------------------------------------------
 @pytest.mark.parametrize("op", lg.OPS)
-def test_compare_to_constant(op):
+def test_compare_to_constant(op, build, outputs):
     b = build(lg.Compare, {"u": len(VALUES)}, op=op, constant=0.5)
     expected = [float(PY_OPS[op](v, 0.5)) for v in VALUES]
     np.testing.assert_array_equal(outputs(b, VALUES), expected)
@@ -84,7 +30,7 @@ def test_compare_to_constant(op):
 
 
 @pytest.mark.parametrize("op", lg.OPS)
-def test_relational(op):
+def test_relational(op, build, outputs):
     pairs = list(itertools.product(VALUES, repeat=2))
     a, c = [p[0] for p in pairs], [p[1] for p in pairs]
     b = build(lg.Relational, {"u1": len(a), "u2": len(a)}, op=op)
@@ -105,7 +51,7 @@ TRUTH = {"and": all, "or": any, "xor": lambda v: sum(v) % 2 == 1,
 
 @pytest.mark.parametrize("op", sorted(TRUTH))
 @pytest.mark.parametrize("n", [2, 3])
-def test_logical_truth_tables(op, n):
+def test_logical_truth_tables(op, n, build, outputs):
     rows = list(itertools.product([False, True], repeat=n))
     w = len(rows)
     b = build(lg.Logical, {f"u{k + 1}": w for k in range(n)}, op=op, n=n)
@@ -114,7 +60,7 @@ def test_logical_truth_tables(op, n):
     np.testing.assert_array_equal(outputs(b, u), [float(TRUTH[op](row)) for row in rows])
 
 
-def test_logical_not_and_reduction_over_elements():
+def test_logical_not_and_reduction_over_elements(build, outputs):
     b = build(lg.Logical, {"u1": 4}, op="not")
     assert b.widths["y"] == 4 and [p.name for p in b.input_ports()] == ["u1"]
     np.testing.assert_array_equal(outputs(b, [0.0, 1.0, -3.0, 0.0]), [1.0, 0.0, 0.0, 1.0])
@@ -135,17 +81,21 @@ def test_logical_errors():
 
 
 # --- relay -----------------------------------------------------------------------------
-def step_through(b, u_seq):
-    """Outputs then update at each major step, as the engine does."""
-    z = b.initial_dstates()
-    ys = []
-    for u in u_seq:
-        ys.append(outputs(b, u, z=z))
-        z = update(b, u, z)
-    return np.array(ys)
+@pytest.fixture(scope="module")
+def step_through(outputs, update):
+    def _step_through(b, u_seq):
+        """Outputs then update at each major step, as the engine does."""
+        z = b.initial_dstates()
+        ys = []
+        for u in u_seq:
+            ys.append(outputs(b, u, z=z))
+            z = update(b, u, z)
+        return np.array(ys)
+
+    return _step_through
 
 
-def test_relay_hysteresis_and_one_step_output_delay():
+def test_relay_hysteresis_and_one_step_output_delay(build, step_through):
     b = build(lg.Relay, {"u": 1}, on_point=1.0, off_point=-1.0, on_value=5.0, off_value=-5.0)
     assert b.sample_time() == SampleTime.inherited()
     assert b.direct_feedthrough() == {"y": ()}
@@ -156,7 +106,7 @@ def test_relay_hysteresis_and_one_step_output_delay():
     np.testing.assert_array_equal(y, [-5, -5, -5, 5, 5, 5, -5, -5, 5])
 
 
-def test_relay_initial_on_and_vector():
+def test_relay_initial_on_and_vector(build, step_through):
     b = build(lg.Relay, {"u": 2}, on_point=0.5, off_point=0.0, initial="on")
     assert b.n_dstates() == 2
     y = step_through(b, [[0.2, -1.0], [0.2, 0.2], [0.7, 0.2]])
@@ -200,7 +150,7 @@ def test_relay_driven_by_a_sine_switches_at_the_analytical_instants():
 
 
 # --- latch -----------------------------------------------------------------------------
-def test_latch_set_reset_reset_dominant():
+def test_latch_set_reset_reset_dominant(build, step_through):
     b = build(lg.Latch, {"S": 1, "R": 1})
     assert b.direct_feedthrough() == {"Q": ("S", "R")}
     sr = [(0, 0), (1, 0), (0, 0), (1, 1), (0, 0), (2.0, 0), (0, -1.0), (0, 0)]
@@ -208,7 +158,7 @@ def test_latch_set_reset_reset_dominant():
     np.testing.assert_array_equal(q, [0, 1, 1, 0, 0, 1, 0, 0])
 
 
-def test_latch_initial_set_vector():
+def test_latch_initial_set_vector(build, step_through):
     b = build(lg.Latch, {"S": 2, "R": 2}, initial="set")
     assert b.n_dstates() == 2
     q = step_through(b, [[0, 0, 0, 1], [0, 0, 0, 0], [0, 1, 0, 0]])

@@ -2,30 +2,15 @@
 
 from __future__ import annotations
 
-import functools
-import types
-
-import numba
 import numpy as np
 import pytest
 from pydantic import ValidationError
 
+from blocksim.backends.numba_backend import jit_tree
 from blocksim.blocks.core.lookup import Table1D, Table2D
 
 X = [0.0, 1.0, 3.0, 4.0]
 V = [1.0, 3.0, -1.0, 0.0]
-
-
-@functools.cache  # compile each kernel once per test module
-def jit(fn):
-    """numba.njit of a kernel, with the plain module-level helpers it calls compiled too."""
-    g = dict(fn.__globals__)
-    for name in fn.__code__.co_names:
-        obj = g.get(name)
-        if isinstance(obj, types.FunctionType) and obj.__module__.startswith("blocksim"):
-            g[name] = jit(obj)
-    clone = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-    return numba.njit(clone)
 
 
 def make(cls, width, **params):
@@ -151,10 +136,10 @@ def test_numba_kernels_equal_python():
     rng = np.random.default_rng(5)
     blk1 = make(Table1D, 64, breakpoints=X, values=V)
     u = rng.uniform(-1.0, 5.0, size=64)
-    assert np.array_equal(lookup(blk1, u), lookup(blk1, u, jit(blk1.output)))
+    assert np.array_equal(lookup(blk1, u), lookup(blk1, u, jit_tree(blk1.output)))
     blk2 = make(Table2D, 64, x0=X0.tolist(), x1=X1.tolist(), table=(TABLE**2).tolist())
     u = np.r_[rng.uniform(-1.0, 3.0, size=64), rng.uniform(-2.0, 5.0, size=64)]
-    assert np.array_equal(lookup(blk2, u), lookup(blk2, u, jit(blk2.output)))
+    assert np.array_equal(lookup(blk2, u), lookup(blk2, u, jit_tree(blk2.output)))
 
 
 # --------------------------------------------------------------------------------------

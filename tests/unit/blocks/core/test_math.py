@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import math
-import types
 
-import numba
 import numpy as np
 import pytest
 from pydantic import ValidationError
@@ -14,61 +12,10 @@ import blocksim
 from blocksim import SampleTime
 from blocksim.blocks.core import math as m
 
-# --- helpers (compile each kernel once per module) -------------------------------------
-_JIT: dict = {}
-
-
-def jit(fn):
-    """numba.njit of a kernel, with the blocksim helper functions it calls compiled too."""
-    if fn not in _JIT:
-        g = dict(fn.__globals__)
-        for name in fn.__code__.co_names:
-            obj = g.get(name)
-            if isinstance(obj, types.FunctionType) and obj.__module__.startswith("blocksim"):
-                g[name] = jit(obj)
-        clone = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-        _JIT[fn] = numba.njit(clone)
-    return _JIT[fn]
-
-
-def build(cls, input_widths: dict[str, int], **params):
-    blk = cls("blk", cls.Params(**params))
-    widths = dict(input_widths)
-    widths.update(blk.infer_output_widths(dict(input_widths)))
-    msg = blk.check_widths(widths)
-    assert msg is None, msg
-    blk.widths = widths
-    return blk
-
-
-def outputs(blk, u, t: float = 0.0, z=None) -> np.ndarray:
-    """y of the plain kernel, asserted equal to that of the compiled kernel."""
-    ny = sum(blk.widths[p.name] for p in blk.output_ports())
-    u = np.asarray(u, dtype=float)
-    x = np.zeros(blk.n_cstates())
-    z = blk.initial_dstates() if z is None else np.asarray(z, dtype=float)
-    p = blk.record()
-    y1, y2 = np.full(ny, -123.0), np.full(ny, -123.0)
-    blk.output(t, x, z.copy(), u, p, y1)
-    jit(type(blk).output)(t, x, z.copy(), u, p, y2)
-    np.testing.assert_allclose(y2, y1, rtol=1e-14, atol=0, equal_nan=True)
-    return y1
-
-
-def update(blk, u, z, t: float = 0.0) -> np.ndarray:
-    """z after the plain update, asserted equal to the compiled update."""
-    u = np.asarray(u, dtype=float)
-    x = np.zeros(blk.n_cstates())
-    p = blk.record()
-    z1, z2 = np.array(z, dtype=float), np.array(z, dtype=float)
-    blk.update(t, x, z1, u, p)
-    jit(type(blk).update)(t, x, z2, u, p)
-    np.testing.assert_array_equal(z2, z1)
-    return z1
-
+# build, outputs, update: fixtures in conftest.py (kernels run plain and numba-compiled, compared)
 
 # --- gain ------------------------------------------------------------------------------
-def test_gain_scalar_and_elementwise():
+def test_gain_scalar_and_elementwise(build, outputs):
     b = build(m.Gain, {"u": 3}, k=2.5)
     assert b.widths["y"] == 3
     np.testing.assert_array_equal(outputs(b, [1.0, -2.0, 4.0]), [2.5, -5.0, 10.0])
@@ -82,7 +29,7 @@ def test_gain_width_error():
 
 
 # --- sum -------------------------------------------------------------------------------
-def test_sum_signs_ports_and_values():
+def test_sum_signs_ports_and_values(build, outputs):
     b = build(m.Sum, {"u1": 2, "u2": 2, "u3": 2}, signs="+-+")
     assert [p.name for p in b.input_ports()] == ["u1", "u2", "u3"]
     assert b.widths["y"] == 2
@@ -90,7 +37,7 @@ def test_sum_signs_ports_and_values():
     np.testing.assert_array_equal(y, [1 - 10 + 100, 2 - 20 + 200])
 
 
-def test_sum_single_sign_reduces_over_elements():
+def test_sum_single_sign_reduces_over_elements(build, outputs):
     b = build(m.Sum, {"u1": 4}, signs="-")
     assert b.widths["y"] == 1
     np.testing.assert_array_equal(outputs(b, [1.0, 2.0, 3.0, 4.5]), [-10.5])
@@ -111,19 +58,19 @@ def test_sum_bad_signs(signs):
 
 
 # --- product ---------------------------------------------------------------------------
-def test_product_multiply_divide():
+def test_product_multiply_divide(build, outputs):
     b = build(m.Product, {"u1": 2, "u2": 2, "u3": 2}, ops="**/")
     y = outputs(b, [2.0, -3.0, 5.0, 7.0, 4.0, 0.5])
     np.testing.assert_allclose(y, [2 * 5 / 4, -3 * 7 / 0.5], rtol=1e-15)
 
 
-def test_product_division_by_zero_is_ieee_not_an_exception():
+def test_product_division_by_zero_is_ieee_not_an_exception(build, outputs):
     b = build(m.Product, {"u1": 3, "u2": 3}, ops="*/")
     y = outputs(b, [1.0, -2.0, 0.0, 0.0, 0.0, 0.0])
     assert y[0] == math.inf and y[1] == -math.inf and math.isnan(y[2])
 
 
-def test_product_single_op_reduces():
+def test_product_single_op_reduces(build, outputs):
     b = build(m.Product, {"u1": 3}, ops="*")
     assert b.widths["y"] == 1
     np.testing.assert_allclose(outputs(b, [2.0, 3.0, -4.0]), [-24.0])
@@ -137,7 +84,7 @@ def test_product_bad_ops():
 
 
 # --- abs, sign -------------------------------------------------------------------------
-def test_abs_and_sign():
+def test_abs_and_sign(build, outputs):
     u = [-2.5, 0.0, 3.0, math.nan]
     b = build(m.Abs, {"u": 4})
     y = outputs(b, u)
@@ -150,7 +97,7 @@ def test_abs_and_sign():
 
 
 # --- minmax ----------------------------------------------------------------------------
-def test_minmax_over_inputs_elementwise():
+def test_minmax_over_inputs_elementwise(build, outputs):
     u = [1.0, 5.0, 4.0, 2.0, -3.0, 9.0]  # u1 = [1, 5], u2 = [4, 2], u3 = [-3, 9]
     b = build(m.MinMax, {"u1": 2, "u2": 2, "u3": 2}, op="max", n=3)
     np.testing.assert_array_equal(outputs(b, u), [4.0, 9.0])
@@ -158,7 +105,7 @@ def test_minmax_over_inputs_elementwise():
     np.testing.assert_array_equal(outputs(b, u), [-3.0, 2.0])
 
 
-def test_minmax_over_elements_of_one_input():
+def test_minmax_over_elements_of_one_input(build, outputs):
     b = build(m.MinMax, {"u1": 4}, op="min", n=1)
     assert b.widths["y"] == 1 and [p.name for p in b.input_ports()] == ["u1"]
     np.testing.assert_array_equal(outputs(b, [3.0, -1.0, 7.0, 0.0]), [-1.0])
@@ -172,7 +119,7 @@ def test_minmax_bad_params():
 
 
 # --- saturation, dead zone -------------------------------------------------------------
-def test_saturation_scalar_and_per_element():
+def test_saturation_scalar_and_per_element(build, outputs):
     b = build(m.Saturation, {"u": 3}, lower=-1.0, upper=2.0)
     np.testing.assert_array_equal(outputs(b, [-5.0, 0.5, 7.0]), [-1.0, 0.5, 2.0])
     b = build(m.Saturation, {"u": 2}, lower=[0.0, -10.0], upper=[1.0, 10.0])
@@ -194,7 +141,7 @@ def test_saturation_errors():
     assert "lower has 2 elements but input u has width 3" in b.check_widths({"u": 3, "y": 3})
 
 
-def test_dead_zone_is_u_minus_its_saturation():
+def test_dead_zone_is_u_minus_its_saturation(build, outputs):
     b = build(m.DeadZone, {"u": 7}, start=-0.5, end=1.0)
     u = np.array([-3.0, -0.5, -0.2, 0.0, 0.9, 1.0, 4.0])
     np.testing.assert_allclose(outputs(b, u), u - np.clip(u, -0.5, 1.0), rtol=0, atol=0)
@@ -203,17 +150,21 @@ def test_dead_zone_is_u_minus_its_saturation():
 
 
 # --- rate limiter ----------------------------------------------------------------------
-def run_rate_limiter(b, u_seq):
-    z = b.initial_dstates()
-    ys = []
-    for u in u_seq:
-        ys.append(outputs(b, u, z=z))
-        z = update(b, u, z)
-        np.testing.assert_array_equal(z[:-1], ys[-1])  # held output = stored state
-    return np.array(ys)
+@pytest.fixture(scope="module")
+def run_rate_limiter(outputs, update):
+    def _run_rate_limiter(b, u_seq):
+        z = b.initial_dstates()
+        ys = []
+        for u in u_seq:
+            ys.append(outputs(b, u, z=z))
+            z = update(b, u, z)
+            np.testing.assert_array_equal(z[:-1], ys[-1])  # held output = stored state
+        return np.array(ys)
+
+    return _run_rate_limiter
 
 
-def test_rate_limiter_slews_a_step_at_the_given_rates():
+def test_rate_limiter_slews_a_step_at_the_given_rates(build, run_rate_limiter):
     Ts = 0.01
     b = build(m.RateLimiter, {"u": 1}, rising=50.0, falling=-20.0, Ts=Ts, y0=0.0)
     assert b.sample_time() == SampleTime.discrete(Ts)
@@ -227,7 +178,7 @@ def test_rate_limiter_slews_a_step_at_the_given_rates():
     np.testing.assert_allclose(y[6:], fall, rtol=1e-12, atol=1e-12)
 
 
-def test_rate_limiter_passes_first_sample_without_y0_and_is_per_element():
+def test_rate_limiter_passes_first_sample_without_y0_and_is_per_element(build, run_rate_limiter):
     b = build(m.RateLimiter, {"u": 2}, rising=1.0, falling=-1.0, Ts=0.1)
     assert b.n_dstates() == 3
     y = run_rate_limiter(b, [[5.0, -5.0], [10.0, -10.0], [10.0, -10.0]])
@@ -265,13 +216,13 @@ def test_function_list_is_complete():
 
 
 @pytest.mark.parametrize("name", m.FUNCTIONS)
-def test_function_matches_math(name):
+def test_function_matches_math(name, build, outputs):
     u = DOMAIN.get(name, [-2.5, -0.4, 0.3, 1.7, 2.5])
     b = build(m.Function, {"u": len(u)}, function=name)
     np.testing.assert_allclose(outputs(b, u), [REFERENCE[name](v) for v in u], rtol=1e-14)
 
 
-def test_function_exact_values_and_domain_edges():
+def test_function_exact_values_and_domain_edges(build, outputs):
     cases = {
         "cbrt": ([-27.0, 8.0, 0.0], [-3.0, 2.0, 0.0]),
         "round": ([2.5, -2.5, 0.49], [3.0, -3.0, 0.0]),
@@ -296,7 +247,7 @@ def test_function_unknown_name_lists_choices():
 
 
 # --- atan2 -----------------------------------------------------------------------------
-def test_atan2_four_quadrants():
+def test_atan2_four_quadrants(build, outputs):
     ang = np.array([0.3, 2.0, -2.9, -0.7, math.pi])
     b = build(m.Atan2, {"u1": 5, "u2": 5})
     y = outputs(b, np.concatenate([2.0 * np.sin(ang), 2.0 * np.cos(ang)]))

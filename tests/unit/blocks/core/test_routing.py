@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import math
-import types
 
-import numba
 import numpy as np
 import pytest
 from pydantic import ValidationError
@@ -13,61 +11,10 @@ from pydantic import ValidationError
 import blocksim
 from blocksim.blocks.core import routing as r
 
-# --- helpers (compile each kernel once per module) -------------------------------------
-_JIT: dict = {}
-
-
-def jit(fn):
-    """numba.njit of a kernel, with the blocksim helper functions it calls compiled too."""
-    if fn not in _JIT:
-        g = dict(fn.__globals__)
-        for name in fn.__code__.co_names:
-            obj = g.get(name)
-            if isinstance(obj, types.FunctionType) and obj.__module__.startswith("blocksim"):
-                g[name] = jit(obj)
-        clone = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-        _JIT[fn] = numba.njit(clone)
-    return _JIT[fn]
-
-
-def build(cls, input_widths: dict[str, int], **params):
-    blk = cls("blk", cls.Params(**params))
-    widths = dict(input_widths)
-    widths.update(blk.infer_output_widths(dict(input_widths)))
-    msg = blk.check_widths(widths)
-    assert msg is None, msg
-    blk.widths = widths
-    return blk
-
-
-def outputs(blk, u, t: float = 0.0, z=None) -> np.ndarray:
-    """y of the plain kernel, asserted equal to that of the compiled kernel."""
-    ny = sum(blk.widths[p.name] for p in blk.output_ports())
-    u = np.asarray(u, dtype=float)
-    x = np.zeros(blk.n_cstates())
-    z = blk.initial_dstates() if z is None else np.asarray(z, dtype=float)
-    p = blk.record()
-    y1, y2 = np.full(ny, -123.0), np.full(ny, -123.0)
-    blk.output(t, x, z.copy(), u, p, y1)
-    jit(type(blk).output)(t, x, z.copy(), u, p, y2)
-    np.testing.assert_allclose(y2, y1, rtol=1e-14, atol=0, equal_nan=True)
-    return y1
-
-
-def update(blk, u, z, t: float = 0.0) -> np.ndarray:
-    """z after the plain update, asserted equal to the compiled update."""
-    u = np.asarray(u, dtype=float)
-    x = np.zeros(blk.n_cstates())
-    p = blk.record()
-    z1, z2 = np.array(z, dtype=float), np.array(z, dtype=float)
-    blk.update(t, x, z1, u, p)
-    jit(type(blk).update)(t, x, z2, u, p)
-    np.testing.assert_array_equal(z2, z1)
-    return z1
-
+# build, outputs, update: fixtures in conftest.py (kernels run plain and numba-compiled, compared)
 
 # --- mux -------------------------------------------------------------------------------
-def test_mux_count_concatenates_inherited_inputs():
+def test_mux_count_concatenates_inherited_inputs(build, outputs):
     b = build(r.Mux, {"u1": 2, "u2": 1, "u3": 3}, inputs=3)
     assert [p.name for p in b.input_ports()] == ["u1", "u2", "u3"]
     assert b.widths["y"] == 6
@@ -92,13 +39,13 @@ def test_mux_errors(inputs, message):
 
 
 # --- demux -----------------------------------------------------------------------------
-def test_demux_equal_parts():
+def test_demux_equal_parts(build, outputs):
     b = build(r.Demux, {"u": 6}, outputs=3)
     assert [b.widths[f"y{k}"] for k in (1, 2, 3)] == [2, 2, 2]
     np.testing.assert_array_equal(outputs(b, np.arange(6.0)), np.arange(6.0))
 
 
-def test_demux_given_widths_with_one_rest():
+def test_demux_given_widths_with_one_rest(build):
     b = build(r.Demux, {"u": 5}, outputs=[1, None, 2])
     assert [b.widths[f"y{k}"] for k in (1, 2, 3)] == [1, 2, 2]
     assert b.infer_output_widths({}) == {"y1": 1, "y3": 2}
@@ -116,7 +63,7 @@ def test_demux_errors():
 
 
 # --- selector --------------------------------------------------------------------------
-def test_selector_picks_reorders_and_repeats():
+def test_selector_picks_reorders_and_repeats(build, outputs):
     b = build(r.Selector, {"u": 4}, indices=[3, 0, 0])
     assert b.widths["y"] == 3
     np.testing.assert_array_equal(outputs(b, [10.0, 11.0, 12.0, 13.0]), [13.0, 10.0, 10.0])
@@ -142,7 +89,7 @@ def test_selector_errors():
     ("!=0", 0.0, [0.0, -1e-9, math.nan], [20.0, 1.0, 1.0]),
     (">=", 0.0, [math.nan, 0.0, -1.0], [20.0, 1.0, 20.0]),
 ])  # fmt: skip
-def test_switch_scalar_control(criterion, threshold, control, expected):
+def test_switch_scalar_control(criterion, threshold, control, expected, build, outputs):
     b = build(r.Switch, {"u1": 2, "control": 1, "u2": 2}, criterion=criterion,
               threshold=threshold)
     for c, e in zip(control, expected, strict=True):
@@ -150,7 +97,7 @@ def test_switch_scalar_control(criterion, threshold, control, expected):
         np.testing.assert_array_equal(y, [e, 2.0 * e])
 
 
-def test_switch_elementwise_control():
+def test_switch_elementwise_control(build, outputs):
     b = build(r.Switch, {"u1": 3, "control": 3, "u2": 3}, threshold=0.5)
     y = outputs(b, [1.0, 2.0, 3.0, 0.0, 1.0, 0.5, -1.0, -2.0, -3.0])
     np.testing.assert_array_equal(y, [-1.0, 2.0, 3.0])

@@ -2,28 +2,11 @@
 
 from __future__ import annotations
 
-import types
-
-import numba
 import numpy as np
 
 import blocksim
+from blocksim.backends.numba_backend import jit_tree
 from blocksim.blocks.core import sinks
-
-_JIT: dict = {}
-
-
-def jit(fn):
-    """numba.njit of a kernel, with the blocksim helper functions it calls compiled too."""
-    if fn not in _JIT:
-        g = dict(fn.__globals__)
-        for name in fn.__code__.co_names:
-            obj = g.get(name)
-            if isinstance(obj, types.FunctionType) and obj.__module__.startswith("blocksim"):
-                g[name] = jit(obj)
-        clone = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-        _JIT[fn] = numba.njit(clone)
-    return _JIT[fn]
 
 
 def test_terminator_metadata_and_kernel():
@@ -33,7 +16,7 @@ def test_terminator_metadata_and_kernel():
     assert b.infer_output_widths({"u": 3}) == {}
     assert b.check_widths({"u": 3}) is None
     u, y = np.array([1.0, 2.0, 3.0]), np.zeros(0)
-    for f in (b.output, jit(sinks.terminator_output)):
+    for f in (b.output, jit_tree(sinks.terminator_output)):
         f(0.0, np.zeros(0), np.zeros(0), u, b.record(), y)
     np.testing.assert_array_equal(u, [1.0, 2.0, 3.0])
 

@@ -3,48 +3,23 @@ widths, and the shipped drive cycles through the engine."""
 
 from __future__ import annotations
 
-import types
-
-import numba
 import numpy as np
 import pytest
 from pydantic import ValidationError
 
 import blocksim
 from blocksim import SampleTime
+from blocksim.backends.numba_backend import jit_tree
 from blocksim.blocks.core import sources as s
 
-# --- helpers (compile each kernel once per module) -------------------------------------
-_JIT: dict = {}
-
-
-def jit(fn):
-    """numba.njit of a kernel, with the blocksim helper functions it calls compiled too."""
-    if fn not in _JIT:
-        g = dict(fn.__globals__)
-        for name in fn.__code__.co_names:
-            obj = g.get(name)
-            if isinstance(obj, types.FunctionType) and obj.__module__.startswith("blocksim"):
-                g[name] = jit(obj)
-        clone = types.FunctionType(fn.__code__, g, fn.__name__, fn.__defaults__, fn.__closure__)
-        _JIT[fn] = numba.njit(clone)
-    return _JIT[fn]
-
-
-def build(cls, **params):
-    blk = cls("blk", cls.Params(**params))
-    widths = blk.infer_output_widths({})
-    assert blk.check_widths(widths) is None
-    blk.widths = widths
-    return blk
-
+# build: fixtures in conftest.py (kernels run plain and numba-compiled, compared)
 
 def at(blk, times) -> np.ndarray:
     """y(t) for each t (rows), plain kernel asserted equal to the compiled one."""
     ny = blk.widths["y"]
     u, x, z = np.zeros(0), np.zeros(0), np.zeros(0)
     p = blk.record()
-    f = jit(type(blk).output)
+    f = jit_tree(type(blk).output)
     out = np.empty((len(times), ny))
     for k, t in enumerate(times):
         y1, y2 = np.full(ny, -123.0), np.full(ny, -123.0)
@@ -55,7 +30,7 @@ def at(blk, times) -> np.ndarray:
     return out
 
 
-def test_time_sources_have_no_inputs_continuous_rate_and_no_feedthrough():
+def test_time_sources_have_no_inputs_continuous_rate_and_no_feedthrough(build):
     for cls, params in ((s.Step, {}), (s.Ramp, {"slope": 1.0}), (s.Sine, {"frequency": 1.0}),
                         (s.Pulse, {"period": 1.0}), (s.Clock, {}), (s.Table, {"cycle": "udds"})):
         blk = build(cls, **params)
@@ -66,7 +41,7 @@ def test_time_sources_have_no_inputs_continuous_rate_and_no_feedthrough():
 
 
 # --- constant --------------------------------------------------------------------------
-def test_constant_scalar_and_vector():
+def test_constant_scalar_and_vector(build):
     blk = build(s.Constant, value=[1.5, -2.0, 3.0])
     assert blk.widths == {"y": 3}
     assert blk.sample_time() == SampleTime.constant()
@@ -84,12 +59,12 @@ def test_constant_errors():
 
 
 # --- step, ramp, sine, clock -----------------------------------------------------------
-def test_step():
+def test_step(build):
     blk = build(s.Step, t_step=0.5, initial=-1.0, final=3.0)
     np.testing.assert_array_equal(at(blk, [0.0, 0.4999, 0.5, 2.0])[:, 0], [-1, -1, 3, 3])
 
 
-def test_step_at_a_tick_despite_rounding():
+def test_step_at_a_tick_despite_rounding(build):
     """h = 0.3: 3·h = 0.8999999999999999 < 0.9, yet the step at 0.9 s shows at k = 3."""
     h = 0.3
     assert 3 * h < 0.9
@@ -99,13 +74,13 @@ def test_step_at_a_tick_despite_rounding():
     np.testing.assert_array_equal(at(blk, [2 * h, 3 * h, 4 * h])[:, 0], [0.0, 1.0, 1.0])
 
 
-def test_ramp():
+def test_ramp(build):
     blk = build(s.Ramp, slope=2.0, t_start=1.0, initial=0.5)
     t = np.array([0.0, 1.0, 1.25, 3.0])
     np.testing.assert_allclose(at(blk, t)[:, 0], 0.5 + 2.0 * np.maximum(t - 1.0, 0.0))
 
 
-def test_sine():
+def test_sine(build):
     A, f, phi, b = 2.0, 50.0, 0.3, -1.0
     blk = build(s.Sine, amplitude=A, frequency=f, phase=phi, bias=b)
     t = np.linspace(0.0, 0.04, 17)
@@ -117,20 +92,20 @@ def test_sine():
         s.Sine.Params(frequency=-1.0)
 
 
-def test_clock():
+def test_clock(build):
     blk = build(s.Clock)
     np.testing.assert_array_equal(at(blk, [0.0, 0.25, 1e3])[:, 0], [0.0, 0.25, 1e3])
     assert blk.output_ports()[0].unit == "s"
 
 
 # --- pulse -----------------------------------------------------------------------------
-def test_pulse_levels_and_edges():
+def test_pulse_levels_and_edges(build):
     blk = build(s.Pulse, amplitude=5.0, period=2.0, duty=0.25, delay=1.0)
     t = [0.0, 0.99, 1.0, 1.49, 1.5, 2.9, 3.0, 3.4, 3.5, 101.2]
     np.testing.assert_array_equal(at(blk, t)[:, 0], [0, 0, 5, 5, 0, 0, 5, 5, 0, 5])
 
 
-def test_pulse_on_integer_ticks_of_a_step():
+def test_pulse_on_integer_ticks_of_a_step(build):
     """t = k·h with h = 0.1: every period start (k = 3, 6, …) is high despite rounding."""
     blk = build(s.Pulse, period=0.3, duty=1 / 3)
     k = np.arange(60)
@@ -138,7 +113,7 @@ def test_pulse_on_integer_ticks_of_a_step():
     np.testing.assert_array_equal(y, (k % 3 == 0).astype(float))
 
 
-def test_pulse_duty_limits():
+def test_pulse_duty_limits(build):
     blk = build(s.Pulse, period=1.0, duty=0.0)
     assert not at(blk, np.linspace(0, 3, 31)).any()
     blk = build(s.Pulse, period=1.0, duty=1.0)
@@ -156,13 +131,13 @@ def test_pulse_errors(params, message):
 
 
 # --- table -----------------------------------------------------------------------------
-def test_table_inline_linear_and_held_outside():
+def test_table_inline_linear_and_held_outside(build):
     blk = build(s.Table, time=[0.0, 1.0, 3.0], values=[0.0, 2.0, -2.0])
     t = [-1.0, 0.0, 0.5, 1.0, 2.0, 2.5, 3.0, 10.0]
     np.testing.assert_allclose(at(blk, t)[:, 0], [0, 0, 1, 2, 0, -1, -2, -2])
 
 
-def test_table_inline_zoh_vector():
+def test_table_inline_zoh_vector(build):
     blk = build(s.Table, time=[0.0, 1.0, 3.0], values=[[1, 10], [2, 20], [3, 30]],
                 interpolation="zoh")
     assert blk.widths == {"y": 2}
@@ -176,7 +151,7 @@ def write(path, text):
     return path
 
 
-def test_table_file_columns(tmp_path):
+def test_table_file_columns(tmp_path, build):
     f = write(tmp_path / "drive.csv", "time_s,T_ref,w_ref\n0,0,0\n\n2,10,100\n4,10,300\n")
     blk = build(s.Table, file=f)
     assert blk.widths == {"y": 2}
@@ -247,7 +222,7 @@ def test_table_params_stay_comparable():
     assert s.Table.Params(cycle="hwfet") == s.Table.Params(cycle="hwfet")
 
 
-def test_shipped_cycles_load_with_speed_unit_and_readme_distance():
+def test_shipped_cycles_load_with_speed_unit_and_readme_distance(build):
     names = s.cycle_names()
     assert {"wltc_class3b", "udds", "hwfet", "us06", "ftp75"} <= set(names)
     blk = build(s.Table, cycle="wltc_class3b")
