@@ -47,7 +47,7 @@ from ..plan import BlockPlan, Plan
 from ..solvers import TABLEAUX
 
 #: bump when the generated code changes shape (it is part of the cache key)
-CODEGEN_VERSION = 8
+CODEGEN_VERSION = 9
 
 #: generated run functions compiled / loaded from the disk cache in this process
 COMPILE_COUNT = 0
@@ -232,7 +232,9 @@ class _Gen:
         self.slot_of: dict[tuple, int] = {}
         self.single_used: set[int] = set()
         self.groups_used: set[int] = set()
-        self.kinds_used: set[tuple[str, int]] = set()
+        self.kinds_used: set[tuple] = set()
+        self.st_used: set[str] = set()
+        self.dx_target = "dx"  # where derivative kernels write: dx, or a stage row stN
         self.group_views: dict[int, list[str]] = {}
         self.group_ids: dict[tuple, int] = {}
         self.group_rows: dict[int, np.ndarray] = {}
@@ -268,10 +270,12 @@ class _Gen:
         """Start a new generated function (its own set of views)."""
         self.single_used = set()
         self.groups_used: set[int] = set()
-        self.kinds_used: set[tuple[str, int]] = set()
+        self.kinds_used: set[tuple] = set()
+        self.st_used: set[str] = set()
+        self.dx_target = "dx"
 
     def views(self) -> list[str]:
-        lines = []
+        lines = [f"{tgt} = st[{tgt[2:]}]" for tgt in sorted(self.st_used)]
         for i in sorted(self.single_used):
             bp = self.plan.blocks[i]
             lines.append(f"p{i} = recs[{self.slot_of[('rec', i)]}]")
@@ -281,6 +285,9 @@ class _Gen:
                 lines.append(f"y{i} = sig[{bp.y[0]}:{bp.y[1]}]")
             if ("der", i) in self.kinds_used:
                 lines.append(f"dx{i} = dx[{bp.x[0]}:{bp.x[1]}]")
+            for tgt in sorted(self.st_used):
+                if ("der", i, tgt) in self.kinds_used:
+                    lines.append(f"{tgt}_{i} = {tgt}[{bp.x[0]}:{bp.x[1]}]")
             mode = self.u_mode[i]
             if mode[0] == "view":
                 lines.append(f"u{i} = sig[{mode[1]}:{mode[2]}]")
@@ -312,7 +319,12 @@ class _Gen:
         self.slot(("rec", i), ("rec", i))
         fn = {"out": bp.block.output, "der": bp.block.derivative, "upd": bp.block.update}[what]
         k = self.kname(fn)
-        last = {"out": f", y{i}", "der": f", dx{i}", "upd": ""}[what]
+        tgt = self.dx_target
+        if what == "der" and tgt != "dx":
+            self.kinds_used.add(("der", i, tgt))
+            self.st_used.add(tgt)
+        last = {"out": f", y{i}", "der": f", dx{i}" if tgt == "dx" else f", {tgt}_{i}",
+                "upd": ""}[what]
         return [*self.gather_lines(i), f"{k}({t}, x{i}, z{i}, u{i}, p{i}{last})"]
 
     # --- groups -----------------------------------------------------------------------
@@ -405,7 +417,10 @@ class _Gen:
 
         gather = self.u_mode[members[0]][0] == "gather"
         src = "ubuf" if gather else "sig"
-        last = {"out": f", {view('sig', 6)}", "der": f", {view('dx', 0)}", "upd": ""}[what]
+        if what == "der" and self.dx_target != "dx":
+            self.st_used.add(self.dx_target)
+        last = {"out": f", {view('sig', 6)}", "der": f", {view(self.dx_target, 0)}",
+                "upd": ""}[what]
         body = []
         if gather:
             body += [f"for q in range({b(8)}, {b(9)}):",
@@ -504,27 +519,40 @@ class _Gen:
         return self.calls("upd", self.plan.updates, "t", guard=True)
 
     def rk_step(self) -> list[str]:
+        """One explicit RK step with the interpreter's arithmetic, operation for operation.
+
+        The interpreter forms xs = x, then xs += (h·a_ij)·k_j for each j in turn, and
+        x += (h·b_i)·k_i for each i in turn; the same left-to-right sums are written here
+        per element. Without split passes the derivative kernels write straight into the
+        stage rows st[i] (the interpreter copies dx into its stage array).
+        """
         tab = self.tab
         nx = self.plan.x0.size
         if nx == 0:
             return []
-        out = [*self.derivatives("t"),
-               f"for m in range({nx}):", "    st[0, m] = dx[m]"]
+
+        def derivs(i: int, t: str) -> list[str]:
+            if self.split:
+                return [f"deriv_pass({t}, xs, z, sig, dx, ubuf, gidx, recs)",
+                        f"for m in range({nx}):", f"    st[{i}, m] = dx[m]"]
+            self.dx_target = f"st{i}"
+            try:
+                return self.derivatives(t)
+            finally:
+                self.dx_target = "dx"
+
+        out = derivs(0, "t")
         for i in range(1, tab.stages):
-            out += [f"for m in range({nx}):", "    xs[m] = x[m]"]
-            for j in range(i):
-                if tab.a[i, j] != 0.0:
-                    out += [f"for m in range({nx}):", f"    xs[m] += ca[{i}, {j}] * st[{j}, m]"]
+            terms = [f" + ca[{i}, {j}] * st[{j}, m]" for j in range(i) if tab.a[i, j] != 0.0]
+            out += [f"for m in range({nx}):", f"    xs[m] = x[m]{''.join(terms)}"]
             out.append(f"ti = (k + cc[{i}]) * h")
             if self.split:
                 out.append("stage_pass(ti, xs, z, sig, dx, ubuf, gidx, recs)")
-                out.append("deriv_pass(ti, xs, z, sig, dx, ubuf, gidx, recs)")
             else:
                 out += self.minor_outputs("ti", stage=True)
-                out += self.derivatives("ti")
-            out += [f"for m in range({nx}):", f"    st[{i}, m] = dx[m]"]
-        for i in range(tab.stages):
-            out += [f"for m in range({nx}):", f"    x[m] += cb[{i}] * st[{i}, m]"]
+            out += derivs(i, "ti")
+        terms = "".join(f" + cb[{i}] * st[{i}, m]" for i in range(tab.stages))
+        out += [f"for m in range({nx}):", f"    x[m] = x[m]{terms}"]
         return out
 
     def finite_check(self) -> list[str]:
