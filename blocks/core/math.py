@@ -102,6 +102,42 @@ class Gain(Block):
         return GainRecord(k=as_array(self.params.k))
 
 
+# --- sum, product: one input per character of an op string ----------------------------
+def _check_op_string(field: str, v: str, ops: str, example: str) -> str:
+    """``v`` checked to be a non-empty string of the two characters of ``ops``."""
+    bad = sorted(set(v) - set(ops))
+    if not v or bad:
+        raise ValueError(
+            f"{field} must be a non-empty string of '{ops[0]}' and '{ops[1]}' (one per input, "
+            f"e.g. '{example}'), got {v!r}" + (f" with {bad}" if bad else "")
+        )
+    return v
+
+
+class _OpPerInput(Block):
+    """Inputs u1..un, one per character of the string parameter named ``op_field``; with a
+    single character the one input is reduced over its elements (``y`` of width 1)."""
+
+    op_field = ""  # name of the op-string parameter
+    plus = ""  # its character recorded as +1.0 (the other one as -1.0)
+    input_description = ""
+    output_description = ""
+
+    def _ops(self) -> str:
+        return getattr(self.params, self.op_field)
+
+    def input_ports(self) -> tuple[Port, ...]:
+        return numbered_ports("u", len(self._ops()), self.input_description)
+
+    def output_ports(self) -> tuple[Port, ...]:
+        w = 1 if len(self._ops()) == 1 else None
+        return (Port("y", w, description=self.output_description),)
+
+    def _op_signs(self) -> np.ndarray:
+        """+1.0 per ``plus`` character, -1.0 per other character."""
+        return np.array([1.0 if c == self.plus else -1.0 for c in self._ops()])
+
+
 # --- sum -------------------------------------------------------------------------------
 class SumRecord(NamedTuple):
     signs: np.ndarray  # +1.0 / -1.0 per input
@@ -124,7 +160,7 @@ def sum_output(t, x, z, u, p, y):
 
 
 @register("math.sum")
-class Sum(Block):
+class Sum(_OpPerInput):
     """Sum: y = Σ_k s_k·u_k with s_k = +1 for '+' and −1 for '-' in ``signs``.
 
     One input port per sign, named u1..un, all of one (inherited) width; ``y`` has that
@@ -138,28 +174,18 @@ class Sum(Block):
         @field_validator("signs")
         @classmethod
         def _signs(cls, v: str) -> str:
-            bad = sorted(set(v) - {"+", "-"})
-            if not v or bad:
-                raise ValueError(
-                    f"signs must be a non-empty string of '+' and '-' (one per input, e.g. "
-                    f"'+-'), got {v!r}" + (f" with {bad}" if bad else "")
-                )
-            return v
+            return _check_op_string("signs", v, "+-", "+-")
 
     inputs = numbered_ports("u", 2, "summand")
     outputs = (Port("y", None, description="signed sum"),)
 
     output = staticmethod(sum_output)
 
-    def input_ports(self) -> tuple[Port, ...]:
-        return numbered_ports("u", len(self.params.signs), "summand")
-
-    def output_ports(self) -> tuple[Port, ...]:
-        w = 1 if len(self.params.signs) == 1 else None
-        return (Port("y", w, description="signed sum"),)
+    op_field, plus = "signs", "+"
+    input_description, output_description = "summand", "signed sum"
 
     def record(self) -> SumRecord:
-        return SumRecord(signs=np.array([1.0 if c == "+" else -1.0 for c in self.params.signs]))
+        return SumRecord(signs=self._op_signs())
 
 
 # --- product ---------------------------------------------------------------------------
@@ -188,7 +214,7 @@ def product_output(t, x, z, u, p, y):
 
 
 @register("math.product")
-class Product(Block):
+class Product(_OpPerInput):
     """Product: y = Π_k u_k^(e_k), e_k = +1 for '*' and −1 for '/' in ``ops``.
 
     Element-wise over inputs u1..un of one (inherited) width; the unit of ``y`` is the
@@ -204,28 +230,18 @@ class Product(Block):
         @field_validator("ops")
         @classmethod
         def _ops(cls, v: str) -> str:
-            bad = sorted(set(v) - {"*", "/"})
-            if not v or bad:
-                raise ValueError(
-                    f"ops must be a non-empty string of '*' and '/' (one per input, e.g. "
-                    f"'**/'), got {v!r}" + (f" with {bad}" if bad else "")
-                )
-            return v
+            return _check_op_string("ops", v, "*/", "**/")
 
     inputs = numbered_ports("u", 2, "factor")
     outputs = (Port("y", None, description="product"),)
 
     output = staticmethod(product_output)
 
-    def input_ports(self) -> tuple[Port, ...]:
-        return numbered_ports("u", len(self.params.ops), "factor (or divisor for '/')")
-
-    def output_ports(self) -> tuple[Port, ...]:
-        w = 1 if len(self.params.ops) == 1 else None
-        return (Port("y", w, description="product"),)
+    op_field, plus = "ops", "*"
+    input_description, output_description = "factor (or divisor for '/')", "product"
 
     def record(self) -> ProductRecord:
-        return ProductRecord(ops=np.array([1.0 if c == "*" else -1.0 for c in self.params.ops]))
+        return ProductRecord(ops=self._op_signs())
 
 
 # --- abs, sign -------------------------------------------------------------------------
