@@ -660,7 +660,34 @@ class _Gen:
         return out
 
 
+_GEN_MEMO: dict[tuple, Generated] = {}
+
+
+def _fingerprint(plan: Plan, method: str) -> tuple:
+    """Everything the generated source depends on (so a memoised module can be reused)."""
+    blocks = []
+    for bp in plan.blocks:
+        spec = _record_spec(bp.record)
+        lens = tuple(np.asarray(v).size for v in bp.record) if spec is not None else None
+        blocks.append((bp.block.output, bp.block.derivative, bp.block.update, bp.kind,
+                       bp.offset, bp.x, bp.z, bp.y, tuple(bp.in_idx.tolist()),
+                       bp.has_output, bp.has_derivative, bp.has_update, spec, lens))
+    return (method, tuple(blocks), tuple(plan.order), tuple(plan.minor), tuple(plan.derivs),
+            tuple(plan.updates), plan.n_sig, plan.x0.size)
+
+
 def generate(plan: Plan, method: str) -> Generated:
+    """The generated module of a plan (memoised in-process by the plan's structure)."""
+    try:
+        fp = _fingerprint(plan, method)
+    except TypeError:  # an unhashable record field: generate every time
+        return _generate(plan, method)
+    if fp not in _GEN_MEMO:
+        _GEN_MEMO[fp] = _generate(plan, method)
+    return _GEN_MEMO[fp]
+
+
+def _generate(plan: Plan, method: str) -> Generated:
     gen = _Gen(plan, method)
     src = gen.source()
     import numba
