@@ -57,6 +57,8 @@ from pathlib import Path
 import numpy as np
 
 from blocksim import BlocksimError
+from blocksim.blocks.thermal.losses import check_iron_loss_map
+from blocksim.blocks.thermal.losses import load_iron_loss_map as thermal_load_iron_loss_map
 
 KEYS = ("i_d", "i_q", "psi_d", "psi_q")
 REFERENCE_MAP_FILE = "flux_map_ref.npz"  # under diagrams/params/
@@ -517,20 +519,27 @@ def load_flux_map(path: str | Path) -> FluxMap:
 
 
 def load_iron_loss_map(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Read a base-speed iron-loss map P_fe(i_d, i_q) [W] (keys i_d, i_q, P_fe)."""
-    raw = _read_arrays(path, ("i_d", "i_q", "P_fe"))
-    where = str(path)
-    i_d = _check_axis(where, "i_d", raw["i_d"])
-    i_q = _check_axis(where, "i_q", raw["i_q"])
-    tab = np.asarray(raw["P_fe"], dtype=float)
-    if tab.shape != (i_d.size, i_q.size):
-        raise FluxMapError(
-            f"{where}: table 'P_fe' has shape {tab.shape} but the axes give "
-            f"{(i_d.size, i_q.size)} (len(i_d), len(i_q))."
-        )
-    if not np.all(np.isfinite(tab)) or np.any(tab < 0):
-        raise FluxMapError(f"{where}: table 'P_fe' must be finite and >= 0 W everywhere.")
-    return i_d, i_q, tab
+    """Read a base-speed iron-loss map P_fe(i_d, i_q) [W] (keys i_d, i_q, P_fe).
+
+    The iron-loss map belongs to :func:`blocksim.blocks.thermal.losses.load_iron_loss_map`
+    (matrix CSV, NPZ, YAML), which reads and validates it; the other formats of flux maps
+    (long-format CSV, MAT) are read here and validated by the same
+    :func:`~blocksim.blocks.thermal.losses.check_iron_loss_map`. Errors (a missing file or an
+    unknown format as for flux maps) are :class:`FluxMapError` naming the file.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    try:
+        if path.is_file() and (suffix in (".npz", ".yaml", ".yml")
+                               or suffix == ".csv" and _is_matrix_csv(path)):
+            return thermal_load_iron_loss_map(path)
+        raw = _read_arrays(path, ("i_d", "i_q", "P_fe"))  # or the error of a flux-map file
+        return check_iron_loss_map(raw["i_d"], raw["i_q"], raw["P_fe"], source=str(path))
+    except FluxMapError:
+        raise
+    except ValueError as exc:
+        msg = str(exc)
+        raise FluxMapError(msg if str(path) in msg else f"{path}: {msg}") from None
 
 
 # --------------------------------------------------------------------------------------
