@@ -46,6 +46,21 @@ def _update(blk, u, z, t: float = 0.0) -> np.ndarray:
     return z1
 
 
+def _step_through(blk, u_seq, check=None) -> np.ndarray:
+    """Outputs then update at each major step, as the engine does; rows of y.
+
+    ``check(y, z)``, if given, is called after each step with its y and the updated z.
+    """
+    z = blk.initial_dstates()
+    ys = []
+    for u in u_seq:
+        ys.append(_outputs(blk, u, z=z))
+        z = _update(blk, u, z)
+        if check is not None:
+            check(ys[-1], z)
+    return np.array(ys)
+
+
 @pytest.fixture(scope="session")
 def build():
     """build(cls, input_widths=None, **params) → block with its widths set and checked."""
@@ -62,3 +77,9 @@ def outputs():
 def update():
     """update(blk, u, z, t=0.0) → z after the update (plain == compiled asserted)."""
     return _update
+
+
+@pytest.fixture(scope="session")
+def step_through():
+    """step_through(blk, u_seq, check=None) → y per step (outputs, then update, per u)."""
+    return _step_through

@@ -14,7 +14,10 @@ import blocksim
 from blocksim import SampleTime
 from blocksim.blocks.core import logic as lg
 
-# build, outputs, update: fixtures in conftest.py (kernels run plain and numba-compiled, compared)
+# fixtures from conftest.py: build, outputs, update, step_through
+# (kernels run plain and numba-compiled, compared)
+
+
 PY_OPS = {"==": lambda a, b: a == b, "!=": lambda a, b: a != b, "<": lambda a, b: a < b,
           "<=": lambda a, b: a <= b, ">": lambda a, b: a > b, ">=": lambda a, b: a >= b}
 VALUES = [-1.0, 0.0, 0.5, 2.0, math.nan, math.inf]
@@ -81,20 +84,6 @@ def test_logical_errors():
 
 
 # --- relay -----------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def step_through(outputs, update):
-    def _step_through(b, u_seq):
-        """Outputs then update at each major step, as the engine does."""
-        z = b.initial_dstates()
-        ys = []
-        for u in u_seq:
-            ys.append(outputs(b, u, z=z))
-            z = update(b, u, z)
-        return np.array(ys)
-
-    return _step_through
-
-
 def test_relay_hysteresis_and_one_step_output_delay(build, step_through):
     b = build(lg.Relay, {"u": 1}, on_point=1.0, off_point=-1.0, on_value=5.0, off_value=-5.0)
     assert b.sample_time() == SampleTime.inherited()

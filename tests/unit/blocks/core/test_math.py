@@ -12,7 +12,8 @@ import blocksim
 from blocksim import SampleTime
 from blocksim.blocks.core import math as m
 
-# build, outputs, update: fixtures in conftest.py (kernels run plain and numba-compiled, compared)
+# fixtures from conftest.py: build, outputs, update (kernels run plain and numba-compiled, compared)
+
 
 # --- gain ------------------------------------------------------------------------------
 def test_gain_scalar_and_elementwise(build, outputs):
@@ -151,17 +152,11 @@ def test_dead_zone_is_u_minus_its_saturation(build, outputs):
 
 # --- rate limiter ----------------------------------------------------------------------
 @pytest.fixture(scope="module")
-def run_rate_limiter(outputs, update):
-    def _run_rate_limiter(b, u_seq):
-        z = b.initial_dstates()
-        ys = []
-        for u in u_seq:
-            ys.append(outputs(b, u, z=z))
-            z = update(b, u, z)
-            np.testing.assert_array_equal(z[:-1], ys[-1])  # held output = stored state
-        return np.array(ys)
+def run_rate_limiter(step_through):
+    def held_output_is_state(y, z):
+        np.testing.assert_array_equal(z[:-1], y)  # held output = stored state
 
-    return _run_rate_limiter
+    return lambda b, u_seq: step_through(b, u_seq, held_output_is_state)
 
 
 def test_rate_limiter_slews_a_step_at_the_given_rates(build, run_rate_limiter):

@@ -11,7 +11,8 @@ from pydantic import ValidationError
 import blocksim
 from blocksim.blocks.core import routing as r
 
-# build, outputs, update: fixtures in conftest.py (kernels run plain and numba-compiled, compared)
+# fixtures from conftest.py: build, outputs, update (kernels run plain and numba-compiled, compared)
+
 
 # --- mux -------------------------------------------------------------------------------
 def test_mux_count_concatenates_inherited_inputs(build, outputs):

@@ -12,7 +12,8 @@ from blocksim import SampleTime
 from blocksim.backends.numba_backend import jit_tree
 from blocksim.blocks.core import sources as s
 
-# build: fixtures in conftest.py (kernels run plain and numba-compiled, compared)
+# fixtures from conftest.py: build (kernels run plain and numba-compiled, compared)
+
 
 def at(blk, times) -> np.ndarray:
     """y(t) for each t (rows), plain kernel asserted equal to the compiled one."""
