@@ -34,6 +34,18 @@ class KernelRunner:
         self.upd(t, self.x, self.z, np.asarray(u, dtype=float), self.p)
 
 
+def compare_runners(py, nb, u, x, updates: int = 3) -> None:
+    """Runner ``nb`` (compiled kernels) equals ``py`` (plain): output and derivative at
+    (u, x), then z after ``updates`` updates with input u."""
+    u = np.asarray(u, dtype=float)
+    np.testing.assert_array_equal(nb.output(u, x=x), py.output(u, x=x))
+    np.testing.assert_array_equal(nb.derivative(x, u), py.derivative(x, u))
+    for _ in range(updates):
+        py.update(u)
+        nb.update(u)
+    np.testing.assert_array_equal(nb.z, py.z)
+
+
 def rk4(f, x0, h, n):
     """Classical RK4 for dx/dt = f(x); returns the states at 0, h, ..., n·h."""
     xs = [np.asarray(x0, dtype=float)]
@@ -65,3 +77,9 @@ def Runner():
 @pytest.fixture(scope="session")
 def integrate_rk4():
     return rk4
+
+
+@pytest.fixture(scope="session")
+def compare_compiled():
+    """compare_compiled(py_runner, nb_runner, u, x): compiled == plain kernels."""
+    return compare_runners

@@ -123,18 +123,12 @@ def test_explicit_junction_capacitance_without_device_file():
     assert net.C[0] == 3.0 and net.time_constants()[-1] > 0
 
 
-def test_numba_kernels_equal_python(Runner, lptn_compiled):
+def test_numba_kernels_equal_python(Runner, lptn_compiled, compare_compiled):
     for params in (ref(Ts=1e-3, jc_model="cauer"), ref()):
         py = Runner(InverterLPTN("inv", params))
         nb = Runner(InverterLPTN("inv", params), lptn_compiled)
-        u = np.array([1500.0])
         x = np.linspace(30.0, 60.0, py.block.network().n)
-        np.testing.assert_array_equal(nb.output(u, x=x), py.output(u, x=x))
-        np.testing.assert_array_equal(nb.derivative(x, u), py.derivative(x, u))
-        for _ in range(3):
-            py.update(u)
-            nb.update(u)
-        np.testing.assert_array_equal(nb.z, py.z)
+        compare_compiled(py, nb, [1500.0], x)
 
 
 def test_ambient_temperature_as_an_input(Runner):

@@ -209,19 +209,14 @@ def test_a_network_without_fixed_node_says_to_add_one():
                       [{"a": "a", "b": "f", "R": 1.0}, {"a": "f", "b": "g", "R": 1.0}], ["a"])
 
 
-def test_numba_kernels_equal_python(Runner, lptn_compiled):
+def test_numba_kernels_equal_python(Runner, lptn_compiled, compare_compiled):
     P = np.array([10.0, 4.0])
     for params in (chain_builder().params(Ts=0.7, T0=[40.0, 30.0, 60.0]),
                    chain_builder().params(T0=[40.0, 30.0, 60.0])):
         py = Runner(block(params))
         nb = Runner(block(params), lptn_compiled)
-        x = np.array([41.0, 29.0, 61.0])
-        np.testing.assert_array_equal(nb.output(P), py.output(P))
-        np.testing.assert_array_equal(nb.derivative(x, P), py.derivative(x, P))
-        for _ in range(3):
-            py.update(P)
-            nb.update(P)
-        np.testing.assert_array_equal(nb.z, py.z)
+        np.testing.assert_array_equal(nb.output(P), py.output(P))  # at the initial state
+        compare_compiled(py, nb, P, np.array([41.0, 29.0, 61.0]))
 
 
 DIAGRAM = """

@@ -164,18 +164,12 @@ def test_missing_parameters_without_file():
         PMSMThermalParams(g_ag=0.7e-3)
 
 
-def test_numba_kernels_equal_python(Runner, lptn_compiled):
+def test_numba_kernels_equal_python(Runner, lptn_compiled, compare_compiled):
     for params in (ref(Ts=2.0), ref()):
         py = Runner(PMSMLPTN("m", params))
         nb = Runner(PMSMLPTN("m", params), lptn_compiled)
         u = np.array([900.0, 250.0])
-        x = np.linspace(70.0, 90.0, 7)
-        np.testing.assert_array_equal(nb.output(u, x=x), py.output(u, x=x))
-        np.testing.assert_array_equal(nb.derivative(x, u), py.derivative(x, u))
-        for _ in range(3):
-            py.update(u)
-            nb.update(u)
-        np.testing.assert_array_equal(nb.z, py.z)
+        compare_compiled(py, nb, u, np.linspace(70.0, 90.0, 7))
         assert py.output(u)[7] == py.output(u)[4]  # T_w is the winding node
 
 
