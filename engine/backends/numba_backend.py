@@ -47,7 +47,7 @@ from ..plan import BlockPlan, Plan
 from ..solvers import TABLEAUX
 
 #: bump when the generated code changes shape (it is part of the cache key)
-CODEGEN_VERSION = 9
+CODEGEN_VERSION = 10
 
 #: generated run functions compiled / loaded from the disk cache in this process
 COMPILE_COUNT = 0
@@ -234,6 +234,7 @@ class _Gen:
         self.groups_used: set[int] = set()
         self.kinds_used: set[tuple] = set()
         self.st_used: set[str] = set()
+        self.extra_views: list[str] = []
         self.dx_target = "dx"  # where derivative kernels write: dx, or a stage row stN
         self.group_views: dict[int, list[str]] = {}
         self.group_ids: dict[tuple, int] = {}
@@ -272,6 +273,7 @@ class _Gen:
         self.groups_used: set[int] = set()
         self.kinds_used: set[tuple] = set()
         self.st_used: set[str] = set()
+        self.extra_views: list[str] = []  # hoisted views of group loops in this function
         self.dx_target = "dx"
 
     def views(self) -> list[str]:
@@ -295,7 +297,7 @@ class _Gen:
                 lines.append(f"u{i} = ubuf[{mode[1]}:{mode[2]}]")
         for g in sorted(self.groups_used):
             lines += self.group_views[g]
-        return lines
+        return lines + list(dict.fromkeys(self.extra_views))
 
     def slot(self, key: tuple, value: tuple) -> int:
         if key not in self.slot_of:
@@ -407,10 +409,10 @@ class _Gen:
                 w0, s0 = int(w[0]), int(start[0])
                 name = f"V{g}_{arr}_{c0}"
                 if np.all(start == s0):
-                    self.group_views[g].append(f"{name} = {arr}[{s0}:{s0 + w0}]")
+                    self.extra_views.append(f"{name} = {arr}[{s0}:{s0 + w0}]")
                     return name
                 if w0 > 0 and np.array_equal(start, s0 + w0 * np.arange(m)):
-                    self.group_views[g].append(
+                    self.extra_views.append(
                         f"{name} = {arr}[{s0}:{s0 + m * w0}].reshape(({m}, {w0}))")
                     return f"{name}[j]"
             return f"{arr}[{b(c0)}:{b(c0 + 1)}]"
@@ -427,7 +429,7 @@ class _Gen:
                      f"    ubuf[{b(4)} + q - {b(8)}] = sig[gidx[q]]"]
         body.append(f"{k}({t}, {view('xs', 0)}, {view('z', 2)}, "
                     f"{view(src, 4)}, {rname}({', '.join(args)}){last})")
-        self.group_views[g] = list(dict.fromkeys(self.group_views[g]))
+
         return [f"for j in range({len(members)}):", *("    " + s for s in body)]
 
     def calls(self, what: str, blocks: list[int], t: str, guard: bool) -> list[str]:

@@ -210,3 +210,29 @@ def test_variable_step_runs_compiled_and_matches():
     res = blocksim.run(d, backend="numba")
     assert res.metadata["backend"] == "numba"
     assert_same(ref, res)
+
+
+@pytest.mark.parametrize("method", ["rk4", "RK45"])
+def test_bank_of_identical_blocks_runs_as_group_loops(method):
+    """Consecutive same-kernel blocks (outputs and derivatives) become loops: same values."""
+    blocks = {"src": {"type": "sources.step", "params": {"t_step": 1e-3, "final": 1.0}}}
+    conns = []
+    for i in range(4):  # four first-order lags in parallel, one per time constant
+        blocks[f"lag{i}"] = {"type": "linear.first_order", "params": {"tau": 0.01 * (i + 1)}}
+        conns.append(f"src.y -> lag{i}.u")
+    for i in range(3):  # and a chain of integrators fed by the lags
+        blocks[f"int{i}"] = {"type": "linear.integrator", "params": {"x0": float(i)}}
+        conns.append(f"lag{i}.y -> int{i}.u")
+    d = {"blocksim": 1, "blocks": blocks, "connections": conns,
+         "solver": {"method": method, "step": 1e-4, "t_end": 0.02}}
+    if method == "RK45":
+        d["solver"] = {"method": "RK45", "t_end": 0.02, "rtol": 1e-8, "atol": 1e-10}
+    code = nb.generate(blocksim_plan(d), "rk4").source
+    assert "for j in range(" in code  # grouped
+    assert_same(blocksim.run(d, backend="python"), blocksim.run(d, backend="numba"))
+
+
+def blocksim_plan(d):
+    from blocksim import plan
+
+    return plan.make_plan(blocksim.load(d))
