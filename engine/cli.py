@@ -12,6 +12,7 @@ import shutil
 import subprocess
 import sys
 import time
+from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +21,9 @@ import yaml
 from .errors import BlocksimError, SimulationError
 
 EXIT_OK, EXIT_BUG, EXIT_INPUT, EXIT_FAILED_RUN, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+#: entry-point group through which block libraries add subcommands (e.g. `capability`)
+COMMANDS_GROUP = "blocksim.commands"
 
 
 def _parse_sets(items: list[str]) -> dict[str, Any]:
@@ -41,7 +45,8 @@ def _progress_bar(enabled: bool):
         return None, lambda: None
     from tqdm import tqdm
 
-    bar = tqdm(total=1.0, delay=2.0, unit="s sim", bar_format="{l_bar}{bar}| t = {n:.3g}/{total:.3g} s [{elapsed}<{remaining}]")
+    fmt = "{l_bar}{bar}| t = {n:.3g}/{total:.3g} s [{elapsed}<{remaining}]"
+    bar = tqdm(total=1.0, delay=2.0, unit="s sim", bar_format=fmt)
 
     last = [0.0]
 
@@ -71,23 +76,27 @@ def cmd_run(args: argparse.Namespace) -> int:
     checked = api.load(args.diagram, _parse_sets(args.set), solver)
     if checked.model.plugins:
         print(f"imported plugin modules: {', '.join(checked.model.plugins)}", file=sys.stderr)
+    out = Path(args.output) if args.output else Path(Path(args.diagram).with_suffix(".csv").name)
     update, close = _progress_bar(not args.no_progress)
+    if args.memory_budget is not None:
+        return _run_streamed(checked, out, args.memory_budget, update, close)
     code = EXIT_OK
     try:
         res = api.run(checked, backend=args.backend, progress=update)
     except SimulationError as exc:
         res = getattr(exc, "results", None)
-        code = EXIT_INTERRUPTED if res is not None and res.status == "interrupted" else EXIT_FAILED_RUN
+        interrupted = res is not None and res.status == "interrupted"
+        code = EXIT_INTERRUPTED if interrupted else EXIT_FAILED_RUN
         print(f"blocksim: run stopped: {exc}", file=sys.stderr)
         if res is None:
             return code
     finally:
         close()
-    out = Path(args.output) if args.output else Path(args.diagram).with_suffix(".csv").name
     res.write(out)
-    kept = f"{len(res.time)} samples up to t = {res.time[-1]:.6g} s" if len(res.time) else "no samples"
+    n = len(res.time)
+    kept = f"{n} samples up to t = {res.time[-1]:.6g} s" if n else "no samples"
     print(f"results: {out} ({kept}, {len(res.columns)} columns, "
-          f"{res.metadata['wall_time_s']:.3g} s wall)")
+          f"{res.metadata['wall_time_s']:.3g} s wall, {res.metadata['backend']} backend)")
     if code != EXIT_OK:
         print("         (partial: everything computed before the stop)")
     figures = checked.model.plots
@@ -100,6 +109,24 @@ def cmd_run(args: argparse.Namespace) -> int:
             if spec.file:
                 print(f"figure: {plot(res, (base / spec.file).resolve(), spec)}")
     return code
+
+
+def _run_streamed(checked, out: Path, budget_mb: float, update, close) -> int:
+    """Compiled run whose log goes to a CSV file in chunks (memory bounded by the budget)."""
+    from .backends.numba_backend import run_to_file
+
+    try:
+        summary = run_to_file(checked, out, memory_budget=int(budget_mb * 2**20),
+                              progress=update)
+    except SimulationError as exc:
+        print(f"blocksim: run stopped: {exc}", file=sys.stderr)
+        print(f"results: {out} (partial: everything computed before the stop)")
+        return EXIT_FAILED_RUN
+    finally:
+        close()
+    print(f"results: {out} ({summary['rows']} rows streamed in {summary['chunks']} chunks, "
+          f"{summary['wall_time_s']:.3g} s wall, numba backend)")
+    return EXIT_OK
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -218,6 +245,9 @@ def parser() -> argparse.ArgumentParser:
                    "saying which block prevented it), python (reference) or numba")
     p.add_argument("--plot", help="also draw the diagram's first `plot:` figure (or the "
                    "first signals) to this file")
+    p.add_argument("--memory-budget", type=float, metavar="MB",
+                   help="stream the log to the (CSV) results file in chunks holding at most "
+                   "this many MB in memory (numba backend, fixed step; no --plot)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true",
                    help="do not draw the figures the diagram's `plot:` sends to files")
@@ -246,6 +276,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("signals", nargs="*", help="signal names (default: the first few)")
     p.add_argument("-o", "--output", required=True, help="figure file, e.g. fig.png")
     p.set_defaults(func=cmd_plot)
+
+    for ep in entry_points(group=COMMANDS_GROUP):  # subcommands of block libraries
+        ep.load()(sub)
     return ap
 
 

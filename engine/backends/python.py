@@ -23,8 +23,19 @@ class _Call:
     def __init__(self, bp: BlockPlan, sig: np.ndarray, xs: np.ndarray, z: np.ndarray,
                  dx: np.ndarray):
         self.bp = bp
-        self.idx = bp.in_idx
-        self.u = np.zeros(len(bp.in_idx))
+        idx = bp.in_idx
+        a = int(idx[0]) if idx.size else 0
+        b = a + idx.size
+        contiguous = idx.size and np.array_equal(idx, np.arange(a, b))
+        own = bp.y[0] < b and a < bp.y[1]
+        if contiguous and not own:
+            # inputs are one run of the signal vector: read them in place (kernels never
+            # write into u), saving a gather per call
+            self.idx = None
+            self.u = sig[a:b]
+        else:
+            self.idx = idx
+            self.u = np.zeros(idx.size)
         self.x = xs[bp.x[0]:bp.x[1]]
         self.z = z[bp.z[0]:bp.z[1]]
         self.y = sig[bp.y[0]:bp.y[1]]
@@ -62,9 +73,10 @@ class Interpreter:
         calls = self._major if major else self._minor
         sig = self.sig
         for c in calls:
-            if major and not c.bp.outputs_due(k):
+            if major and c.bp.kind != "continuous" and not c.bp.outputs_due(k):
                 continue
-            np.take(sig, c.idx, out=c.u)
+            if c.idx is not None:
+                np.take(sig, c.idx, out=c.u)
             try:
                 c.out(t, c.x, c.z, c.u, c.p, c.y)
             except Exception as exc:
@@ -73,7 +85,8 @@ class Interpreter:
     def derivatives(self, t: float) -> np.ndarray:
         sig = self.sig
         for c in self._derivs:
-            np.take(sig, c.idx, out=c.u)
+            if c.idx is not None:
+                np.take(sig, c.idx, out=c.u)
             try:
                 c.der(t, c.x, c.z, c.u, c.p, c.dx)
             except Exception as exc:
@@ -83,9 +96,10 @@ class Interpreter:
     def updates(self, k: int, t: float) -> None:
         sig = self.sig
         for c in self._updates:
-            if not c.bp.due(k):
+            if c.bp.kind != "continuous" and not c.bp.due(k):
                 continue
-            np.take(sig, c.idx, out=c.u)
+            if c.idx is not None:
+                np.take(sig, c.idx, out=c.u)
             try:
                 c.upd(t, c.x, c.z, c.u, c.p)
             except Exception as exc:

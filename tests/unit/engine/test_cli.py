@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from blocksim.results import read
 
@@ -77,8 +78,6 @@ def test_missing_file_is_an_input_error(run_cli):
 
 
 def test_debug_shows_traceback(run_cli):
-    import pytest
-
     from blocksim import DiagramError
 
     with pytest.raises(DiagramError):
@@ -90,3 +89,30 @@ def test_results_default_name(tmp_path, run_cli, monkeypatch):
     code, _, _ = run_cli("run", MSD, "--t-end", "0.5")
     assert code == 0 and (tmp_path / "mass_spring_damper.csv").exists()
     assert np.isfinite(read(tmp_path / "mass_spring_damper.csv").data).all()
+
+
+def test_run_streams_under_a_memory_budget(tmp_path, run_cli):
+    out = tmp_path / "mr.csv"
+    code, stdout, err = run_cli("run", EXAMPLES / "multi_rate.yaml", "-o", out,
+                                "--memory-budget", "0.05", "--no-progress")
+    assert code == 0, err
+    assert "streamed in" in stdout
+    chunks = int(stdout.split("streamed in ")[1].split()[0])
+    assert chunks > 1  # 6401 rows × 5 columns do not fit in 0.05 MB at once
+    streamed = read(out)
+    run_cli("run", EXAMPLES / "multi_rate.yaml", "-o", tmp_path / "d.npz",
+                         "--backend", "numba", "--no-progress")
+    direct = read(tmp_path / "d.npz")
+    np.testing.assert_array_equal(streamed.data, direct.data)
+
+
+def test_capability_command_from_a_library_entry_point(tmp_path, run_cli):
+    params = Path(__file__).parents[3] / "diagrams" / "params" / "machine_ref.yaml"
+    csv = tmp_path / "cap.csv"
+    code, out, err = run_cli("capability", params, "--points", "4", "--rpm-max", "9000",
+                             "--csv", csv, "-o", tmp_path / "cap.png")
+    assert code == 0, err
+    assert "i_max = 223.62 A" in out  # MTPA current of the rated 190 N·m
+    rpm, torque, power = np.loadtxt(csv, delimiter=",", skiprows=1).T
+    assert torque[0] == pytest.approx(190.0) and torque[-1] < 60.0  # field weakening at 9000 rpm
+    np.testing.assert_allclose(power, torque * rpm * np.pi / 30)
