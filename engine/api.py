@@ -6,11 +6,11 @@ import datetime
 import platform
 import time
 from collections.abc import Callable
+from importlib.metadata import version
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import scipy
 
 from . import checks, model, plan
 from .backends.python import Interpreter
@@ -18,7 +18,6 @@ from .errors import BlocksimError, DiagramError, SimulationError
 from .recorder import Recorder
 from .results import Results
 from .solvers.fixed import run_fixed
-from .solvers.variable import run_variable
 
 Source = str | Path | dict[str, Any]
 
@@ -59,7 +58,7 @@ def _metadata(checked: checks.Checked, p: plan.Plan, backend: str) -> dict[str, 
         "blocksim": __version__,
         "python": platform.python_version(),
         "numpy": np.__version__,
-        "scipy": scipy.__version__,
+        "scipy": version("scipy"),
         "started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
     }
 
@@ -105,6 +104,8 @@ def run(source: Source | checks.Checked, t_end: float | None = None,
         elif s.fixed_step:
             run_fixed(it, rec, s.method, tick)
         else:
+            from .solvers.variable import run_variable  # scipy.integrate: 0.3 s to import
+
             meta.update(run_variable(it, rec, s.method, s.rtol, s.atol, s.max_step, tick))
     except SimulationError as exc:
         status, message, error = "failed", str(exc), exc

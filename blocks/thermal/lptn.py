@@ -59,7 +59,6 @@ from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
-import scipy.linalg
 from pydantic import BaseModel, ConfigDict, field_validator, model_validator
 
 from blocksim import Block, BlockParams, Param, Port, SampleTime, as_array, register
@@ -151,6 +150,8 @@ def zoh(A: np.ndarray, B: np.ndarray, Ts: float) -> tuple[np.ndarray, np.ndarray
     M = np.zeros((n + m, n + m))
     M[:n, :n] = A * Ts
     M[:n, n:] = B * Ts
+    import scipy.linalg  # 0.13 s to import: only when a network is discretised
+
     Md = scipy.linalg.expm(M)
     return Md[:n, :n].copy(), Md[:n, n:].copy()
 
