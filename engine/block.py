@@ -18,7 +18,10 @@ A block class declares
 
 ``u`` is the concatenation of the block's input ports (in declared order), ``y`` the
 concatenation of its outputs, ``x``/``z`` its slices of the engine-owned state vectors.
-The engine owns every state vector; a block is stateless between calls.
+The engine owns every state vector; a block is stateless between calls. ``u`` may be a
+view of the engine's signal vector: kernels read it and never write into it. A kernel
+that allocates does not compile on the numba backend (``--backend auto`` then falls back
+to the python backend and names the block).
 
 Semantics of a discrete block (period T, offset o): at each hit t = o + n*T the engine
 first computes every block's outputs (``output`` sees the current ``z``), then calls
