@@ -170,7 +170,7 @@ def cmd_blocks(args: argparse.Namespace) -> int:
 def cmd_docs(args: argparse.Namespace) -> int:
     from .docgen import reference_markdown
 
-    Path(args.output).write_text(reference_markdown(), encoding="utf-8")
+    Path(args.output).write_text(reference_markdown(args.include_plugins), encoding="utf-8")
     print(f"wrote {args.output}")
     return EXIT_OK
 
@@ -263,6 +263,8 @@ def parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("docs", help="write the block reference (markdown)")
     p.add_argument("-o", "--output", default="docs/blocks.md")
+    p.add_argument("--include-plugins", action="store_true",
+                   help="also document blocks of installed plugins (default: built-ins)")
     p.set_defaults(func=cmd_docs)
 
     p = sub.add_parser("graph", help="draw the diagram's graph (SVG with graphviz, else DOT)")

@@ -57,9 +57,14 @@ def block_markdown(cls: type[Block]) -> str:
     return "\n".join(lines)
 
 
-def reference_markdown() -> str:
-    """The whole block reference, grouped by library prefix (``math.``, ``electrical.``)."""
-    types = registry.all_types()
+def reference_markdown(include_plugins: bool = False) -> str:
+    """The block reference, grouped by library prefix (``math.``, ``electrical.``).
+
+    Built-in blocks only, unless ``include_plugins``: installed plugins must not make the
+    shipped docs/blocks.md differ from machine to machine.
+    """
+    types = {name: cls for name, cls in registry.all_types().items()
+             if include_plugins or cls.__module__.startswith("blocksim.")}
     out = [
         "# Block reference",
         "",
