@@ -8,6 +8,27 @@ from pathlib import Path
 import pytest
 
 from blocksim import cli
+from blocksim.yamlio import load_yaml
+
+DIAGRAMS = Path(__file__).parents[1] / "diagrams"
+
+
+def shipped_diagrams() -> list[Path]:
+    """Every runnable diagram under diagrams/ (not subsystems, not parameter files)."""
+    out = []
+    for path in sorted(DIAGRAMS.rglob("*.yaml")):
+        raw = load_yaml(path)
+        if "blocks" in raw and not raw.get("inports") and not raw.get("outports"):
+            out.append(path)
+    return out
+
+
+def pytest_generate_tests(metafunc):
+    """A test taking ``shipped_diagram`` runs once per shipped diagram."""
+    if "shipped_diagram" in metafunc.fixturenames:
+        paths = shipped_diagrams()
+        metafunc.parametrize("shipped_diagram", paths,
+                             ids=[str(p.relative_to(DIAGRAMS)) for p in paths])
 
 
 @pytest.fixture

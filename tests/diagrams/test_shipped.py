@@ -8,23 +8,12 @@ import numpy as np
 import pytest
 
 import blocksim
-from blocksim.yamlio import load_yaml
 
 DIAGRAMS = Path(__file__).parents[2] / "diagrams"
 
 
-def runnable() -> list[Path]:
-    out = []
-    for path in sorted(DIAGRAMS.rglob("*.yaml")):
-        raw = load_yaml(path)
-        if "blocks" in raw and not raw.get("inports") and not raw.get("outports"):
-            out.append(path)
-    return out
-
-
-@pytest.mark.parametrize("path", runnable(), ids=lambda p: str(p.relative_to(DIAGRAMS)))
-def test_diagram_runs(path):
-    checked = blocksim.load(path)
+def test_diagram_runs(shipped_diagram):
+    checked = blocksim.load(shipped_diagram)
     t_end = min(checked.model.solver.t_end, 200 * checked.base_step)
     res = blocksim.run(checked, t_end=t_end)
     assert res.ok and len(res.time) >= 2

@@ -18,7 +18,6 @@ import pytest
 import blocksim
 from blocksim.backends import numba_backend as nb
 from blocksim.errors import SimulationError
-from blocksim.yamlio import load_yaml
 
 DIAGRAMS = Path(__file__).parents[3] / "diagrams"
 
@@ -26,15 +25,6 @@ DIAGRAMS = Path(__file__).parents[3] / "diagrams"
 def _loops() -> int:
     """Generated loops compiled or loaded from the disk cache so far in this process."""
     return nb.COMPILE_COUNT + nb.LOAD_COUNT
-
-
-def runnable() -> list[Path]:
-    out = []
-    for path in sorted(DIAGRAMS.rglob("*.yaml")):
-        raw = load_yaml(path)
-        if "blocks" in raw and not raw.get("inports") and not raw.get("outports"):
-            out.append(path)
-    return out
 
 
 def assert_same(a, b) -> None:
@@ -46,9 +36,8 @@ def assert_same(a, b) -> None:
     assert ok.all(), f"max rel diff {np.max(diff / np.where(scale > 0, scale, 1)):.3g}"
 
 
-@pytest.mark.parametrize("path", runnable(), ids=lambda p: str(p.relative_to(DIAGRAMS)))
-def test_shipped_diagram_same_on_both_backends(path):
-    checked = blocksim.load(path)
+def test_shipped_diagram_same_on_both_backends(shipped_diagram):
+    checked = blocksim.load(shipped_diagram)
     t_end = min(checked.model.solver.t_end, 400 * checked.base_step)
     ref = blocksim.run(checked, t_end=t_end, backend="python")
     res = blocksim.run(checked, t_end=t_end, backend="numba")
