@@ -12,7 +12,7 @@ import difflib
 import re
 import typing
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 from pydantic import (
     BaseModel,
@@ -25,7 +25,7 @@ from pydantic import (
 )
 
 from .errors import Diagnostic, DiagramError, Location
-from .yamlio import LineDict, line_of, load_yaml
+from .yamlio import line_of, load_yaml
 
 SCHEMA_VERSION = 1
 NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -254,11 +254,3 @@ def parse_connection(text: str) -> tuple[str, list[str]] | None:
         return None
     dsts = [d.strip() for d in pieces[1].split(",") if d.strip()]
     return (pieces[0].strip(), dsts) if dsts else None
-
-
-Kind = Literal["diagram", "parameters"]
-
-
-def raw_lines(raw: Any, key: str) -> LineDict | None:
-    value = raw.get(key) if isinstance(raw, dict) else None
-    return value if isinstance(value, LineDict) else None

@@ -7,8 +7,6 @@ reference the compiled backend is compared with.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from ..errors import SimulationError
@@ -62,7 +60,6 @@ class Interpreter:
         self._minor = [calls[i] for i in plan.minor]
         self._derivs = [calls[i] for i in plan.derivs]
         self._updates = [calls[i] for i in plan.updates]
-        self.current: str | None = None  # block being evaluated (for error messages)
 
     def _fail(self, c: _Call, t: float, exc: Exception) -> SimulationError:
         return SimulationError(
@@ -122,6 +119,3 @@ class Interpreter:
                 raise SimulationError(
                     f"non-finite continuous state of block '{bp.name}' ({bp.block.type_name}) "
                     f"at t = {t:.9g} s (the step may be too large for this system)", t, bp.name)
-
-    def state(self) -> dict[str, Any]:
-        return {"x": self.x.copy(), "z": self.z.copy()}
