@@ -11,13 +11,13 @@ import difflib
 import math
 from dataclasses import dataclass, field
 from fractions import Fraction
-from functools import lru_cache
 
 import networkx as nx
 
 from .block import Block, Port, SampleTime
 from .errors import Diagnostic, DiagramError, Location
 from .model import Connection, Model, PortRef
+from .units import dimensionality
 
 
 @dataclass
@@ -167,18 +167,6 @@ def resolve_widths(
     return widths, errors
 
 
-@lru_cache(maxsize=1)
-def _unit_registry():  # built on first use: pint is slow to import
-    import pint
-
-    return pint.UnitRegistry()
-
-
-@lru_cache(maxsize=256)
-def _dimensionality(unit: str) -> str:
-    return str(_unit_registry().parse_units(unit).dimensionality)
-
-
 def check_units(model: Model, drivers: dict[PortRef, Connection]) -> list[Diagnostic]:
     errors = []
     for conn in drivers.values():
@@ -187,7 +175,7 @@ def check_units(model: Model, drivers: dict[PortRef, Connection]) -> list[Diagno
         if src.unit is None or dst.unit is None:
             continue
         try:
-            a, b = _dimensionality(src.unit), _dimensionality(dst.unit)
+            a, b = dimensionality(src.unit), dimensionality(dst.unit)
         except Exception as exc:  # pint raises several types for bad strings
             errors.append(Diagnostic(f"unit error on {conn}: {exc}", conn.where))
             continue

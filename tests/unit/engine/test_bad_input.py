@@ -358,3 +358,18 @@ def test_plugins_need_consent(write, run_cli):
     check_fails(write, run_cli, text, "d.yaml:4", "names plugin modules (json)", "--allow-plugins")
     code, out, err = run_cli("check", write("d.yaml", text), "--allow-plugins")
     assert code == 0, err
+
+
+def test_unit_memo_agrees_with_pint(tmp_path, monkeypatch):
+    import pint
+
+    from blocksim import units
+
+    monkeypatch.setenv("BLOCKSIM_UNIT_CACHE", str(tmp_path / "units.json"))
+    units._memo.cache_clear()
+    first = units.dimensionality("N*m")
+    assert first == str(pint.UnitRegistry().parse_units("N*m").dimensionality)
+    units._memo.cache_clear()  # a new process reads it back from the file
+    assert units._memo() == {"N*m": first}
+    assert units.dimensionality("kg*m^2/s^2") == first  # same dimension, other spelling
+    units._memo.cache_clear()
