@@ -9,10 +9,24 @@ states, stage derivatives and log rows live in flat preallocated float64 arrays;
 block's kernels are called on fixed views of them, created once before the loop, and
 inlined by numba. Nothing is allocated and nothing is dispatched per step.
 
+What makes the loop close to a hand-written one (each measured, docs/benchmarks.md):
+- the loop works on stack copies of the signal, state and scratch arrays (copied in at
+  the start of a chunk, back at every return; up to ``LOCAL_MAX`` values): LLVM knows a
+  stack array aliases nothing, so it keeps signals in registers instead of storing and
+  reloading them around every kernel call (the flat argument arrays might alias each
+  other and the log, as far as LLVM can tell);
+- every view (a block's y, u, x, z, a group's rows, a record's arrays) is made by
+  ``fixed_view``, whose shape is a compile-time constant (a slice's or ``reshape``'s is
+  computed at run time, so the kernels' loops over it were not unrolled);
+- the logged signals are copied with constant indices (no run-time index into the
+  signal vector, which would force it to memory);
+- the log rows are written straight into the recorder's buffer when it has room.
+
 What is data and what is code:
 - code (part of the cache key): the plan's structure (execution order, which kernels,
-  slice positions, widths, which blocks are discrete/constant), the solver method, the
-  source files of every kernel and helper it calls, numba's and Python's versions;
+  slice positions, widths, which blocks are discrete/constant, the logged signals), the
+  solver method, the source files of every kernel and helper it calls, numba's and
+  Python's versions;
 - data (passed in, never recompiles): every parameter record, the step ``h``, periods and
   offsets in ticks, ``t_end``, the log interval, initial states.
 
@@ -47,13 +61,115 @@ from ..plan import BlockPlan, Plan
 from ..solvers import TABLEAUX
 
 #: bump when the generated code changes shape (it is part of the cache key)
-CODEGEN_VERSION = 10
+CODEGEN_VERSION = 11
 
 #: generated run functions compiled / loaded from the disk cache in this process
 COMPILE_COUNT = 0
 LOAD_COUNT = 0
 
 _lock = threading.Lock()
+
+#: the run loop works on stack copies of its arrays when they hold at most this many
+#: float64 values in all (LLVM then knows they alias nothing, and keeps values in
+#: registers instead of storing and reloading them around every kernel call)
+LOCAL_MAX = 4096
+
+
+def _make_stack_array() -> Any:
+    """``stack_array(r, c)``: an uninitialised (r, c) float64 C array on the stack.
+
+    r and c must be literal integers; r = 0 gives a 1-D array of c values.
+    """
+    from numba.core import cgutils
+    from numba.core import types as nt
+    from numba.extending import intrinsic
+    from numba.np.arrayobj import make_array, populate_array
+
+    @intrinsic(prefer_literal=True)
+    def stack_array(typingctx, r, c):  # noqa: ARG001 (numba's intrinsic signature)
+        if not (isinstance(r, nt.IntegerLiteral) and isinstance(c, nt.IntegerLiteral)):
+            return None
+        nr, nc = int(r.literal_value), int(c.literal_value)
+        shape = (nc,) if nr == 0 else (nr, nc)
+        arrty = nt.Array(nt.float64, len(shape), "C")
+
+        def codegen(context, builder, signature, args):
+            ty = context.get_value_type(nt.float64)
+            n = max(1, nc if nr == 0 else nr * nc)
+            ptr = cgutils.alloca_once(builder, ty, size=context.get_constant(nt.intp, n))
+            ary = make_array(arrty)(context, builder)
+            itemsize = context.get_constant(nt.intp, 8)
+            strides = [8 * nc, 8] if nr else [8]
+            populate_array(ary, data=ptr,
+                           shape=[context.get_constant(nt.intp, d) for d in shape],
+                           strides=[context.get_constant(nt.intp, d) for d in strides],
+                           itemsize=itemsize, meminfo=None)
+            return ary._getvalue()
+
+        return arrty(r, c), codegen
+
+    return stack_array
+
+
+def _make_fixed_view() -> Any:
+    """``fixed_view(a, start, r, c)``: the (r, c) C array of a's elements from ``start`` on.
+
+    ``a`` is a C-contiguous array (any number of dimensions, elements counted flat),
+    r and c literal integers (r = 0: a 1-D view of c elements). Unlike a slice or
+    ``reshape``, the view's shape is a compile-time constant, so LLVM unrolls the
+    kernels' loops over it. The bounds are the plan's, never out of range. An array
+    that is not C-contiguous is returned as it is.
+    """
+    from numba.core import cgutils
+    from numba.core import types as nt
+    from numba.extending import intrinsic
+    from numba.np.arrayobj import make_array, populate_array
+
+    @intrinsic(prefer_literal=True)
+    def fixed_view(typingctx, a, start, r, c):  # noqa: ARG001 (numba's intrinsic signature)
+        if not (isinstance(a, nt.Array) and isinstance(r, nt.IntegerLiteral)
+                and isinstance(c, nt.IntegerLiteral) and isinstance(start, nt.Integer)):
+            return None
+        if a.layout != "C":
+            return a(a, start, r, c), lambda context, builder, signature, args: args[0]
+        nr, nc = int(r.literal_value), int(c.literal_value)
+        shape = (nc,) if nr == 0 else (nr, nc)
+        arrty = nt.Array(a.dtype, len(shape), "C", readonly=not a.mutable)
+
+        def codegen(context, builder, signature, args):
+            src = make_array(a)(context, builder, args[0])
+            off = context.cast(builder, args[1], signature.args[1], nt.intp)
+            size = context.get_abi_sizeof(context.get_data_type(a.dtype))
+            out = make_array(arrty)(context, builder)
+            strides = [size * nc, size] if nr else [size]
+            populate_array(out, data=cgutils.gep(builder, src.data, off),
+                           shape=[context.get_constant(nt.intp, d) for d in shape],
+                           strides=[context.get_constant(nt.intp, d) for d in strides],
+                           itemsize=context.get_constant(nt.intp, size),
+                           meminfo=src.meminfo, parent=src.parent)
+            return out._getvalue()
+
+        return arrty(a, start, r, c), codegen
+
+    return fixed_view
+
+
+_FIXED_VIEW: list[Any] = []
+
+
+def _fixed_view() -> Any:
+    if not _FIXED_VIEW:
+        _FIXED_VIEW.append(_make_fixed_view())
+    return _FIXED_VIEW[0]
+
+
+_STACK_ARRAY: list[Any] = []
+
+
+def _stack_array() -> Any:
+    if not _STACK_ARRAY:
+        _STACK_ARRAY.append(_make_stack_array())
+    return _STACK_ARRAY[0]
 
 
 class NotCompilable(Exception):
@@ -276,25 +392,52 @@ class _Gen:
         self.extra_views: list[str] = []  # hoisted views of group loops in this function
         self.dx_target = "dx"
 
+    def record_line(self, i: int) -> str:
+        """``p<i> = ...``: block i's record, its arrays as views of constant shape."""
+        bp = self.plan.blocks[i]
+        s = self.slot_of[("rec", i)]
+        spec = _record_spec(bp.record)
+        if spec is None or not any(f[0] != "s" for f in spec[1]):
+            return f"p{i} = recs[{s}]"
+        cls, specs = spec
+        name = f"Q{i}"
+        self.classes[name] = cls
+        args = []
+        for q, f in enumerate(specs):
+            v = bp.record[q]
+            if f[0] == "a1":
+                args.append(f"fixed_view(recs[{s}][{q}], 0, 0, {v.size})")
+            elif f[0] == "an" and v.ndim == 2:
+                args.append(f"fixed_view(recs[{s}][{q}], 0, {v.shape[0]}, {v.shape[1]})")
+            else:
+                args.append(f"recs[{s}][{q}]")
+        return f"p{i} = {name}({', '.join(args)})"
+
     def views(self) -> list[str]:
-        lines = [f"{tgt} = st[{tgt[2:]}]" for tgt in sorted(self.st_used)]
+        nx = self.plan.x0.size
+        lines = [f"{tgt} = fixed_view(st, {int(tgt[2:]) * nx}, 0, {nx})"
+                 for tgt in sorted(self.st_used)]
+
+        def fv(arr: str, a: int, b: int) -> str:
+            return f"fixed_view({arr}, {a}, 0, {b - a})"
+
         for i in sorted(self.single_used):
             bp = self.plan.blocks[i]
-            lines.append(f"p{i} = recs[{self.slot_of[('rec', i)]}]")
-            lines.append(f"x{i} = xs[{bp.x[0]}:{bp.x[1]}]")
-            lines.append(f"z{i} = z[{bp.z[0]}:{bp.z[1]}]")
+            lines.append(self.record_line(i))
+            lines.append(f"x{i} = {fv('xs', *bp.x)}")
+            lines.append(f"z{i} = {fv('z', *bp.z)}")
             if ("out", i) in self.kinds_used:
-                lines.append(f"y{i} = sig[{bp.y[0]}:{bp.y[1]}]")
+                lines.append(f"y{i} = {fv('sig', *bp.y)}")
             if ("der", i) in self.kinds_used:
-                lines.append(f"dx{i} = dx[{bp.x[0]}:{bp.x[1]}]")
+                lines.append(f"dx{i} = {fv('dx', *bp.x)}")
             for tgt in sorted(self.st_used):
                 if ("der", i, tgt) in self.kinds_used:
-                    lines.append(f"{tgt}_{i} = {tgt}[{bp.x[0]}:{bp.x[1]}]")
+                    lines.append(f"{tgt}_{i} = {fv(tgt, *bp.x)}")
             mode = self.u_mode[i]
             if mode[0] == "view":
-                lines.append(f"u{i} = sig[{mode[1]}:{mode[2]}]")
+                lines.append(f"u{i} = {fv('sig', mode[1], mode[2])}")
             else:
-                lines.append(f"u{i} = ubuf[{mode[1]}:{mode[2]}]")
+                lines.append(f"u{i} = {fv('ubuf', mode[1], mode[2])}")
         for g in sorted(self.groups_used):
             lines += self.group_views[g]
         return lines + list(dict.fromkeys(self.extra_views))
@@ -380,7 +523,7 @@ class _Gen:
             if spec[0] == "a1" and len(lens) == 1 and next(iter(lens)) > 0:  # equal lengths
                 n = next(iter(lens))
                 self.group_views[g].append(
-                    f"F{g}_{q}r = F{g}_{q}.reshape(({len(members)}, {n}))")
+                    f"F{g}_{q}r = fixed_view(F{g}_{q}, 0, {len(members)}, {n})")
                 args.append(f"F{g}_{q}r[j]")
             elif spec[0] == "a1":
                 args.append(f"F{g}_{q}[O{g}_{q}[j]:O{g}_{q}[j + 1]]")
@@ -409,11 +552,10 @@ class _Gen:
                 w0, s0 = int(w[0]), int(start[0])
                 name = f"V{g}_{arr}_{c0}"
                 if np.all(start == s0):
-                    self.extra_views.append(f"{name} = {arr}[{s0}:{s0 + w0}]")
+                    self.extra_views.append(f"{name} = fixed_view({arr}, {s0}, 0, {w0})")
                     return name
                 if w0 > 0 and np.array_equal(start, s0 + w0 * np.arange(m)):
-                    self.extra_views.append(
-                        f"{name} = {arr}[{s0}:{s0 + m * w0}].reshape(({m}, {w0}))")
+                    self.extra_views.append(f"{name} = fixed_view({arr}, {s0}, {m}, {w0})")
                     return f"{name}[j]"
             return f"{arr}[{b(c0)}:{b(c0 + 1)}]"
 
@@ -566,6 +708,20 @@ class _Gen:
             out += [f"for m in range({nx}):", "    bad |= xs[m] - xs[m] != 0.0"]
         return out
 
+    #: up to this many logged signals are copied with constant indices (else a loop)
+    LOG_CONST_MAX = 64
+
+    def log_lines(self) -> list[str]:
+        """Copy of the logged signals into log row ``row``.
+
+        With constant indices (the logged signals are code) the signal vector is never
+        indexed by a run-time value, so LLVM can keep it in registers.
+        """
+        idx = [int(i) for i in self.plan.log_idx]
+        if len(idx) > self.LOG_CONST_MAX:
+            return ["for c in range(log_idx.shape[0]):", "    logd[row, c] = sig[log_idx[c]]"]
+        return [f"logd[row, {c}] = sig[{i}]" for c, i in enumerate(idx)]
+
     # --- the module ---------------------------------------------------------------------
     def stage_size(self) -> int:
         """Bytecode inlined by one minor-outputs-and-derivatives pass (split criterion)."""
@@ -577,14 +733,48 @@ class _Gen:
         return n
 
     def function(self, header: str, make_body: Callable[[], list[str]],
-                 pre: list[str] | None = None) -> list[str]:
-        """One generated function: its views first, then its body."""
+                 pre: list[str] | None = None,
+                 prelude: list[str] | None = None) -> list[str]:
+        """One generated function: its prelude, its views, then its body."""
         self.begin()
         body = make_body()
         ind = "    "
         return ["", "", "@njit(cache=CACHE, error_model='numpy', nogil=True, _nrt=False)", header,
+                *(ind + s for s in prelude or []),
                 *(ind + s for s in self.views()), *(ind + s for s in pre or []),
                 *(ind + s for s in body)]
+
+    #: the run loop's state and scratch arrays, which can become stack copies
+    LOCAL = ("x", "xs", "z", "sig", "dx", "ubuf")
+
+    def local_arrays(self) -> tuple[list[str], list[str]]:
+        """Stack copies of the loop's arrays: (lines that make and fill them, copy-back).
+
+        The arguments are named ``<name>_in``; the loop works on ``<name>``, a fixed-size
+        array on the stack. Empty lists when the arrays are too large for the stack.
+        """
+        plan = self.plan
+        nx = plan.x0.size
+        sizes = {"x": nx, "xs": nx, "z": plan.z0.size, "sig": plan.n_sig, "dx": nx,
+                 "ubuf": self.n_ubuf}
+        ns = self.tab.stages
+        if sum(sizes.values()) + ns * nx > LOCAL_MAX:
+            return [], []
+        make: list[str] = []
+        back: list[str] = []
+        for a in self.LOCAL:
+            n = sizes[a]
+            make.append(f"{a} = stack_array(0, {n})")
+            if n:
+                make += [f"for m in range({n}):", f"    {a}[m] = {a}_in[m]"]
+                back += [f"for m in range({n}):", f"    {a}_in[m] = {a}[m]"]
+        make.append(f"st = stack_array({ns}, {nx})")
+        if nx:
+            make += [f"for m in range({ns}):", f"    for q in range({nx}):",
+                     "        st[m, q] = st_in[m, q]"]
+            back += [f"for m in range({ns}):", f"    for q in range({nx}):",
+                     "        st_in[m, q] = st[m, q]"]
+        return make, back
 
     def source(self) -> str:
         plan = self.plan
@@ -592,8 +782,9 @@ class _Gen:
         disc = self.discrete()
         self.split = self.tab.stages > 1 and self.stage_size() > SPLIT_MIN
         load_ctr = [f"nxt{bp.index} = ctr[{1 + j}]" for j, bp in enumerate(disc)]
+        make_local, copy_back = self.local_arrays()
         save_ctr = ["ctr[0] = nlog"] + [f"ctr[{1 + j}] = nxt{bp.index}"
-                                        for j, bp in enumerate(disc)]
+                                        for j, bp in enumerate(disc)] + copy_back
         args = "xs, z, sig, dx, ubuf, gidx, recs"
         ind = "    "
         lines = ["# generated by blocksim.backends.numba_backend; do not edit",
@@ -617,8 +808,7 @@ class _Gen:
                 "if k == nlog:",
                 "    nlog += log_every",
                 "    logt[row] = t",
-                "    for c in range(log_idx.shape[0]):",
-                "        logd[row, c] = sig[log_idx[c]]",
+                *("    " + s for s in self.log_lines()),
                 "    row += 1",
                 *self.updates(),
                 "if k == n:",
@@ -628,9 +818,11 @@ class _Gen:
             return ["nlog = ctr[0]", *load_ctr, "row = 0", "for k in range(k0, k1):",
                     *(ind + s for s in loop), *save_ctr, "return 0, k1, row"]
 
+        arrs = ("x, xs, z, sig, dx, st, ubuf" if not make_local else
+                "x_in, xs_in, z_in, sig_in, dx_in, st_in, ubuf_in")
         lines += self.function(
-            "def run_chunk(k0, k1, n, h, log_every, ca, cb, cc, per, ctr, x, xs, z, sig, dx, "
-            "st, ubuf, gidx, log_idx, logt, logd, recs):", chunk_body)
+            f"def run_chunk(k0, k1, n, h, log_every, ca, cb, cc, per, ctr, {arrs}, "
+            "gidx, log_idx, logt, logd, recs):", chunk_body, prelude=make_local)
 
         def eval_body() -> list[str]:
             return [
@@ -675,7 +867,7 @@ def _fingerprint(plan: Plan, method: str) -> tuple:
                        bp.offset, bp.x, bp.z, bp.y, tuple(bp.in_idx.tolist()),
                        bp.has_output, bp.has_derivative, bp.has_update, spec, lens))
     return (method, tuple(blocks), tuple(plan.order), tuple(plan.minor), tuple(plan.derivs),
-            tuple(plan.updates), plan.n_sig, plan.x0.size)
+            tuple(plan.updates), plan.n_sig, plan.x0.size, tuple(plan.log_idx.tolist()))
 
 
 def generate(plan: Plan, method: str) -> Generated:
@@ -754,6 +946,8 @@ def _load_module(g: Generated, cache: bool) -> types.ModuleType:
         mod = types.ModuleType(name)
     for kname, fn in g.kernels.items():
         setattr(mod, kname, fn if isinstance(fn, type) else jit_tree(fn))
+    mod.stack_array = _stack_array()
+    mod.fixed_view = _fixed_view()
     sys.modules[name] = mod
     if path is not None:
         spec.loader.exec_module(mod)  # type: ignore[union-attr]
@@ -984,6 +1178,14 @@ class Sink:
     def write(self, t: np.ndarray, d: np.ndarray) -> None:  # pragma: no cover - interface
         raise NotImplementedError
 
+    def direct(self, rows: int) -> tuple[np.ndarray, np.ndarray] | None:
+        """Buffers with room for ``rows`` rows that the loop may fill in place, or None."""
+        return None
+
+    def advance(self, rows: int) -> None:  # pragma: no cover - only with direct()
+        """``rows`` rows were written in place into the buffers of :meth:`direct`."""
+        raise NotImplementedError
+
 
 class RecorderSink(Sink):
     """Copies chunks into an engine :class:`~blocksim.recorder.Recorder`."""
@@ -999,6 +1201,17 @@ class RecorderSink(Sink):
         rec.time[rec.count:rec.count + n] = t
         rec.data[rec.count:rec.count + n] = d
         rec.count += n
+
+    def direct(self, rows: int) -> tuple[np.ndarray, np.ndarray] | None:
+        """The recorder's own rows from ``count`` on when they have room (no copy)."""
+        rec = self.rec
+        if (rec.count + rows > rec.time.shape[0] or not rec.data.flags.c_contiguous
+                or not rec.time.flags.c_contiguous):
+            return None
+        return rec.time[rec.count:], rec.data[rec.count:]
+
+    def advance(self, rows: int) -> None:
+        self.rec.count += rows
 
 
 def run_fixed_numba(c: Compiled, sink: Sink, progress: Progress | None = None,
@@ -1021,17 +1234,23 @@ def run_fixed_numba(c: Compiled, sink: Sink, progress: Progress | None = None,
     max_ticks = min(max_ticks, n + 1)
     step = min(max_ticks, chunk_ticks or 20000)
     rows_max = max_ticks // every + 2
-    logt = np.zeros(rows_max)
-    logd = np.zeros((rows_max, plan.log_idx.size))
+    bufs: tuple[np.ndarray, np.ndarray] | None = None
     k = 0
     chunks = 0
     while k <= n:
         k1 = min(n + 1, k + step)
+        nlog = int(c.ctr[0])  # the next log tick: rows of this chunk, exactly
+        direct = sink.direct(0 if nlog >= k1 else (k1 - 1 - nlog) // every + 1)
+        if direct is None and bufs is None:
+            bufs = (np.zeros(rows_max), np.zeros((rows_max, plan.log_idx.size)))
+        logt, logd = direct or bufs  # type: ignore[misc]
         t0 = time.perf_counter()
         status, k_done, rows = c.run_chunk(k, k1, logt, logd)
         dt = time.perf_counter() - t0
         chunks += 1
-        if rows:
+        if rows and direct is not None:
+            sink.advance(rows)
+        elif rows:
             sink.write(logt[:rows], logd[:rows])
         if status:
             raise c.fail(k_done)
