@@ -63,3 +63,15 @@ def test_to_pandas(res):
     df = res.to_pandas()
     assert list(df.columns) == res.columns
     assert df.index.name == "time"
+
+
+def test_written_files_get_ordinary_permissions(tmp_path, res):
+    import os
+    import stat
+
+    old = os.umask(0o022)
+    try:
+        path = res.write(tmp_path / "out.npz")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o644
