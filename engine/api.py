@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime
+import functools
 import platform
 import time
 from collections.abc import Callable
@@ -40,9 +41,16 @@ def load(source: Source | checks.Checked, overrides: dict[str, Any] | None = Non
     return checks.check(m)
 
 
-def _metadata(checked: checks.Checked, p: plan.Plan, backend: str) -> dict[str, Any]:
+@functools.cache
+def _versions() -> dict[str, str]:
+    """Versions of the packages a run depends on (read once: package metadata is slow)."""
     from . import __version__
 
+    return {"blocksim": __version__, "python": platform.python_version(),
+            "numpy": np.__version__, "scipy": version("scipy")}
+
+
+def _metadata(checked: checks.Checked, p: plan.Plan, backend: str) -> dict[str, Any]:
     s = checked.model.solver
     return {
         "diagram": checked.model.file or "<dict>",
@@ -55,10 +63,7 @@ def _metadata(checked: checks.Checked, p: plan.Plan, backend: str) -> dict[str, 
         "log_interval": p.h * p.log_every,
         "backend": backend,
         "blocks": len(checked.model.blocks),
-        "blocksim": __version__,
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": version("scipy"),
+        **_versions(),
         "started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
     }
 
@@ -76,7 +81,7 @@ def run(source: Source | checks.Checked, t_end: float | None = None,
     checked = load(source, overrides, solver)
     if backend not in ("python", "numba", "auto"):
         raise BlocksimError(f"unknown backend '{backend}' (available: auto, python, numba)")
-    p = plan.make_plan(checked, t_end)
+    p = plan.plan_for(checked, t_end)
     s = checked.model.solver
     compiled, note = None, ""
     if backend != "python":
@@ -115,6 +120,8 @@ def run(source: Source | checks.Checked, t_end: float | None = None,
         error = SimulationError(message, float(t_last))
         error.__cause__ = exc
     meta["wall_time_s"] = time.perf_counter() - start
+    if compiled is not None:
+        p.idle_compiled.append(compiled)  # the next run of this plan resets and reuses it
     times, data = rec.rows()
     res = Results(times, data, list(p.log_columns), meta, status, message)
     if error is not None:

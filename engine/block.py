@@ -122,6 +122,14 @@ class Block:
     derivative: ClassVar[Kernel | None] = None
     update: ClassVar[Kernel | None] = None
 
+    def __post_init__(self) -> None:
+        """Hook after construction: a block may pick its kernels from its parameters here.
+
+        Assign ``self.output``/``derivative``/``update`` (e.g. a limit-free integrator
+        when no limit is set). Which kernel runs is structure (the numba backend compiles
+        once per choice); the values in :meth:`record` stay data.
+        """
+
     # --- metadata that may depend on parameters (override when it does) -------------
     def input_ports(self) -> tuple[Port, ...]:
         return self.inputs

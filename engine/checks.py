@@ -31,6 +31,8 @@ class Checked:
     order: list[str]  # execution order (a block may appear twice, see _order)
     base_step: float
     graph: nx.DiGraph = field(repr=False)
+    #: plans made from this model, by t_end (read-only once made; reused by later runs)
+    plans: dict[float, object] = field(default_factory=dict, repr=False, compare=False)
 
 
 def _ports(block: Block) -> tuple[dict[str, Port], dict[str, Port]]:

@@ -9,6 +9,15 @@ from __future__ import annotations
 import numpy as np
 
 
+def clamp(v: float, lower: float, upper: float) -> float:
+    """min(max(v, lower), upper) for lower ≤ upper, as branches (cheap when not limiting)."""
+    if v > upper:
+        return upper
+    if v < lower:
+        return lower
+    return v
+
+
 def find_interval(axis: np.ndarray, v: float) -> int:
     """Index i with axis[i] <= v < axis[i+1], clamped to [0, len(axis) - 2]."""
     n = axis.shape[0]

@@ -69,6 +69,8 @@ class Plan:
     log_columns: list[str]
     log_idx: np.ndarray
     signal_owner: list[tuple[str, str, int]] = field(default_factory=list)  # per sig index
+    #: compiled runs of this plan not in use (a run takes one, resets it, gives it back)
+    idle_compiled: list[Any] = field(default_factory=list, repr=False)
 
     @property
     def t_end(self) -> float:
@@ -111,6 +113,15 @@ def resolve_signal(checked: Checked, name: str) -> PortRef:
     close = difflib.get_close_matches(name, candidates + list(model.aliases), n=3)
     hint = f" Did you mean {', '.join(repr(c) for c in close)}?" if close else ""
     raise DiagramError(f"cannot log '{name}': no such signal.{hint}", Location(model.file))
+
+
+def plan_for(checked: Checked, t_end: float | None = None) -> Plan:
+    """The plan of ``checked`` for ``t_end`` (made once per model and end time)."""
+    key = checked.model.solver.t_end if t_end is None else t_end
+    p = checked.plans.get(key)
+    if p is None:
+        p = checked.plans[key] = make_plan(checked, key)
+    return p  # type: ignore[return-value]
 
 
 def make_plan(checked: Checked, t_end: float | None = None) -> Plan:

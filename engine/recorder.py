@@ -29,4 +29,7 @@ class Recorder:
         self.data = np.concatenate([self.data, np.zeros_like(self.data)])
 
     def rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """The valid rows (the buffers themselves when full: the recorder hands them over)."""
+        if self.count == len(self.time):
+            return self.time, self.data
         return self.time[: self.count].copy(), self.data[: self.count].copy()

@@ -27,6 +27,7 @@ from pydantic import model_validator
 
 from blocksim import Block, BlockParams, Param, Port, SampleTime, as_array, register
 from blocksim.blocks.core.linear import _check_elementwise, _check_limits, _PolyPair
+from blocksim.kernels import clamp
 
 # --------------------------------------------------------------------------------------
 # shared parameters
@@ -152,7 +153,7 @@ def dintegrator_output(t, x, z, u, p, y):
             v = z[i] + p.KTs * u[i]
         else:
             v = z[i] + 0.5 * p.KTs * (u[i] + z[n + i])
-        y[i] = min(max(v, p.lower), p.upper)
+        y[i] = clamp(v, p.lower, p.upper)
 
 
 def dintegrator_update(t, x, z, u, p):
@@ -165,7 +166,7 @@ def dintegrator_update(t, x, z, u, p):
         else:
             v = z[i] + 0.5 * p.KTs * (u[i] + z[n + i])
             z[n + i] = u[i]
-        z[i] = min(max(v, p.lower), p.upper)
+        z[i] = clamp(v, p.lower, p.upper)
 
 
 @register("discrete.integrator")
@@ -263,7 +264,7 @@ def pi_next_integral(i_prev: float, e: float, p: DiscretePIRecord) -> float:
     if p.anti_windup == 2:
         if p.method == 0:  # explicit: y, v of sample k
             v = p.kp * e + i_prev
-            ys = min(max(v, p.lower), p.upper)
+            ys = clamp(v, p.lower, p.upper)
             return i_prev + step + p.kbTs * (ys - v)
         v = p.kp * e + i_prev + step
         if v > p.upper:  # implicit: i = i_prev + step + kbTs·(upper − kp·e − i)
@@ -283,12 +284,23 @@ def pi_next_integral(i_prev: float, e: float, p: DiscretePIRecord) -> float:
 def pi_output(t, x, z, u, p, y):
     for k in range(y.shape[0]):
         i = z[k] if p.method == 0 else pi_next_integral(z[k], u[k], p)
-        y[k] = min(max(p.kp * u[k] + i, p.lower), p.upper)
+        y[k] = clamp(p.kp * u[k] + i, p.lower, p.upper)
 
 
 def pi_update(t, x, z, u, p):
     for k in range(z.shape[0]):
         z[k] = pi_next_integral(z[k], u[k], p)
+
+
+def free_pi_output(t, x, z, u, p, y):
+    for k in range(y.shape[0]):
+        i = z[k] if p.method == 0 else z[k] + p.kiTs * u[k]
+        y[k] = p.kp * u[k] + i
+
+
+def free_pi_update(t, x, z, u, p):
+    for k in range(z.shape[0]):
+        z[k] = z[k] + p.kiTs * u[k]
 
 
 @register("discrete.pi")
@@ -367,6 +379,12 @@ class DiscretePI(_Discrete):
 
     output = staticmethod(pi_output)
     update = staticmethod(pi_update)
+
+    def __post_init__(self) -> None:
+        if self.params.lower is None and self.params.upper is None:
+            # no limit: no clamp, and every anti-windup rule reduces to i += ki·Ts·e
+            self.output = free_pi_output
+            self.update = free_pi_update
 
     def direct_feedthrough(self) -> dict[str, tuple[str, ...]]:
         P = self.params

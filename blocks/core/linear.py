@@ -32,6 +32,7 @@ import numpy as np
 from pydantic import PrivateAttr, field_validator, model_validator
 
 from blocksim import Block, BlockParams, Param, Port, SampleTime, as_array, register
+from blocksim.kernels import clamp
 
 # --------------------------------------------------------------------------------------
 # shared checks
@@ -68,7 +69,7 @@ class IntegratorRecord(NamedTuple):
 
 def integrator_output(t, x, z, u, p, y):
     for i in range(y.shape[0]):
-        y[i] = min(max(x[i], p.lower), p.upper)
+        y[i] = clamp(x[i], p.lower, p.upper)
 
 
 def integrator_derivative(t, x, z, u, p, dx):
@@ -77,6 +78,16 @@ def integrator_derivative(t, x, z, u, p, dx):
         if (x[i] >= p.upper and v > 0.0) or (x[i] <= p.lower and v < 0.0):
             v = 0.0
         dx[i] = v
+
+
+def free_integrator_output(t, x, z, u, p, y):
+    for i in range(y.shape[0]):
+        y[i] = x[i]
+
+
+def free_integrator_derivative(t, x, z, u, p, dx):
+    for i in range(dx.shape[0]):
+        dx[i] = u[i]
 
 
 @register("linear.integrator")
@@ -106,6 +117,11 @@ class Integrator(Block):
 
     output = staticmethod(integrator_output)
     derivative = staticmethod(integrator_derivative)
+
+    def __post_init__(self) -> None:
+        if self.params.lower is None and self.params.upper is None:  # no limit checks
+            self.output = free_integrator_output
+            self.derivative = free_integrator_derivative
 
     def sample_time(self) -> SampleTime:
         return SampleTime.continuous()

@@ -155,7 +155,13 @@ def sum_output(t, x, z, u, p, y):
     for i in range(w):
         acc = 0.0
         for k in range(n):
-            acc += p.signs[k] * u[k * w + i]
+            s = p.signs[k]  # ±1: add or subtract (same value as s·u, shorter dependency)
+            if s == 1.0:
+                acc += u[k * w + i]
+            elif s == -1.0:
+                acc -= u[k * w + i]
+            else:
+                acc += s * u[k * w + i]
         y[i] = acc
 
 

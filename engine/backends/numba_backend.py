@@ -878,6 +878,7 @@ def generate(plan: Plan, method: str) -> Generated:
         return _generate(plan, method)
     if fp not in _GEN_MEMO:
         _GEN_MEMO[fp] = _generate(plan, method)
+        _GEN_MEMO[fp].memoised = True  # type: ignore[attr-defined]
     return _GEN_MEMO[fp]
 
 
@@ -917,6 +918,9 @@ def cache_dir() -> Path:
 
 
 _MODULES: dict[str, types.ModuleType] = {}
+#: (id of a memoised Generated, variable-step?) whose entry point is compiled in-process;
+#: memoised Generated objects live as long as the process, so their ids stay unique
+_READY: set[tuple[int, bool]] = set()
 
 
 def _load_module(g: Generated, cache: bool) -> types.ModuleType:
@@ -1047,6 +1051,7 @@ class Compiled:
         self.t_generate = time.perf_counter() - t0
         self.t_compile = 0.0
         self.compiled_now = False
+        self.variable = False  # compiled for the variable-step solver (evaluate)?
 
     # --- compilation ----------------------------------------------------------------------
     def _args(self, k0: int, k1: int, logt: np.ndarray, logd: np.ndarray) -> tuple:
@@ -1065,6 +1070,10 @@ class Compiled:
         from numba import typeof
 
         t0 = time.perf_counter()
+        ready = (id(self.gen), variable)
+        if ready in _READY:  # this process compiled (or loaded) it already
+            self.t_compile = time.perf_counter() - t0
+            return self.t_compile
         fn = self.evaluate_fn if variable else self.fn
         if variable:
             args = self._eval_args(0, 0, 0.0)
@@ -1089,6 +1098,8 @@ class Compiled:
                     self.compiled_now = True
                 else:
                     LOAD_COUNT += 1
+            if getattr(self.gen, "memoised", False):
+                _READY.add(ready)
         self.t_compile = time.perf_counter() - t0
         return self.t_compile
 
@@ -1101,6 +1112,7 @@ class Compiled:
         self.sig[:] = 0.0
         self.dx[:] = 0.0
         self.st[:] = 0.0
+        self.ubuf[:] = 0.0
         self.ctr[:] = [0] + [plan.blocks[i].offset for i in self.gen.discrete]
 
     def run_chunk(self, k0: int, k1: int, logt: np.ndarray, logd: np.ndarray
@@ -1352,6 +1364,7 @@ def prepare(plan: Plan, method: str, cache: bool = True, variable: bool = False)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", category=_numba_warning())
         c.compile(variable=variable)
+    c.variable = variable
     return c
 
 
@@ -1370,6 +1383,14 @@ def select(plan: Plan, method: str, fixed_step: bool, backend: str
     """
     from ..errors import BlocksimError
 
+    try:
+        idle = plan.idle_compiled.pop()  # atomic: two threads never get the same one
+    except IndexError:
+        idle = None
+    if idle is not None and idle.variable == (not fixed_step):
+        idle.reset()
+        idle.t_compile = 0.0
+        return idle, ""
     try:
         return prepare(plan, method, variable=not fixed_step), ""
     except NotCompilable as exc:

@@ -3,8 +3,8 @@
 L = 1.3 mH, R = 0.0267 Ω, kp = 1.95, ki = 2925 1/s (Euler accumulation), output held
 (ZOH), i_ref steps 0 → 100 A at 1 ms; every step logged (plant.y, pi.y). Three ways in
 one process: blocksim numba backend, blocksim python backend, hand-written numba loop of
-the same equations (the physical limit). The hand loop's log must equal blocksim's
-bit for bit (checked).
+the same equations (the physical limit), logging into arrays it allocates per run as
+blocksim's recorder does. The hand loop's log must equal blocksim's bit for bit (checked).
 
     python tests/benchmarks/bench_w1_pi_loop.py [--runs 5] [--python-t 0.1]
 """
@@ -89,7 +89,8 @@ def main() -> None:
     n_steps = round(1.0 / W1["h"])
     ha = hand_args(n_steps)
     hand_w1(*ha)
-    t_hand = timed(lambda: hand_w1(*ha), args.runs)
+    # like blocksim's recorder, each hand run logs into freshly allocated arrays
+    t_hand = timed(lambda: hand_w1(*hand_args(n_steps)), args.runs)
     np.testing.assert_array_equal(ha[-1][:, 0], res["plant.y"])
     np.testing.assert_array_equal(ha[-1][:, 1], res["pi.y"])
     tp = args.python_t

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import blocksim
+from blocksim import plan
 from blocksim.backends import numba_backend as nb
 from blocksim.errors import SimulationError
 
@@ -80,6 +81,21 @@ def test_a_parameter_change_does_not_recompile():
     assert not np.allclose(changed["plant.y"], base["plant.y"])
     assert_same(changed, blocksim.run(rl_loop(), backend="python", overrides={"kp": 0.5}))
     assert len(longer.time) == 2 * len(base.time) - 1
+
+
+def test_repeated_runs_reuse_plan_and_loop_and_start_from_the_initial_state():
+    checked = blocksim.load(rl_loop())
+    first = blocksim.run(checked, backend="numba")
+    p = plan.plan_for(checked)
+    assert len(p.idle_compiled) == 1  # handed back for the next run
+    reused = p.idle_compiled[0]
+    again = blocksim.run(checked, backend="numba")
+    assert plan.plan_for(checked) is p and p.idle_compiled == [reused]
+    assert again.metadata["compile_s"] == 0.0
+    np.testing.assert_array_equal(first.data, again.data)  # state was reset
+    shorter = blocksim.run(checked, backend="numba", t_end=0.005)  # another plan
+    assert plan.plan_for(checked, 0.005) is not p
+    np.testing.assert_array_equal(shorter.data, first.data[: len(shorter.time)])
 
 
 def test_a_structure_change_compiles_a_new_loop():
@@ -222,6 +238,5 @@ def test_bank_of_identical_blocks_runs_as_group_loops(method):
 
 
 def blocksim_plan(d):
-    from blocksim import plan
-
+    
     return plan.make_plan(blocksim.load(d))

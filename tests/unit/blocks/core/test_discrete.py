@@ -269,8 +269,23 @@ CASES = [
         2,
         dict(Ts=0.1, kp=1.0, ki=5.0, upper=0.3, anti_windup="back_calculation", kb=5.0),
     ),
+    (DiscretePI, 2, dict(Ts=0.1, kp=1.0, ki=5.0)),
+    (DiscretePI, 2, dict(Ts=0.1, kp=1.0, ki=5.0, method="backward_euler")),
     (DiscreteTransferFunction, 1, dict(Ts=0.1, num=[0.5, -0.2, 0.1], den=[1.0, -1.2, 0.5])),
 ]
+
+
+@pytest.mark.parametrize("method", ["forward_euler", "backward_euler"])
+@pytest.mark.parametrize("anti_windup", ["clamping", "none"])
+def test_pi_without_limits_uses_clamp_free_kernels_with_the_same_results(method, anti_windup):
+    pars = dict(Ts=0.01, kp=0.7, ki=30.0, method=method, anti_windup=anti_windup)
+    free = make(DiscretePI, 1, **pars)
+    wide = make(DiscretePI, 1, **pars, lower=-1e300, upper=1e300)
+    assert free.output is not wide.output and free.update is not wide.update
+    e = np.sin(np.arange(300) * 0.05)
+    y_free, s_free = run_samples(free, e)
+    y_wide, s_wide = run_samples(wide, e)
+    assert np.array_equal(y_free, y_wide) and np.array_equal(s_free.z, s_wide.z)
 
 
 @pytest.mark.parametrize("cls,width,params", CASES)

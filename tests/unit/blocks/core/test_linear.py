@@ -223,8 +223,20 @@ def test_integrator_ramp_and_anti_windup():
 # compiled kernels equal the plain-Python ones
 # --------------------------------------------------------------------------------------
 
+def test_integrator_without_limits_runs_limit_free_kernels_with_the_same_results():
+    free = make(Integrator, {"u": 1, "y": 1}, x0=0.5)
+    wide = make(Integrator, {"u": 1, "y": 1}, x0=0.5, lower=-1e300, upper=1e300)
+    assert free.output is not wide.output and free.derivative is not wide.derivative
+    u = lambda t: np.cos(3.0 * t)  # noqa: E731
+    ts, y_free = simulate(free, u, 2.0, 1e-3)
+    _, y_wide = simulate(wide, u, 2.0, 1e-3)
+    assert np.array_equal(y_free, y_wide)
+    assert np.max(np.abs(y_free[:, 0] - (0.5 + np.sin(3.0 * ts) / 3.0))) < 1e-10
+
+
 CASES = [
     (Integrator, {"u": 2, "y": 2}, dict(x0=[0.1, 3.0], lower=-1.0, upper=2.0)),
+    (Integrator, {"u": 2, "y": 2}, dict(x0=[0.1, 3.0])),
     (FirstOrder, {"u": 2, "y": 2}, dict(tau=0.3, K=1.5, y0=[0.2, 0.1])),
     (TransferFunction, None, dict(num=[1.0, 2.0, 3.0], den=[2.0, 3.0, 4.0])),
     (
