@@ -46,7 +46,9 @@ Kernel = Any  # a plain function; numba-compatible
 class BlockParams(BaseModel):
     """Base of every block's ``Params``: unknown keys and non-finite floats are errors."""
 
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
+    # defer_build: a block type's validator is built when first used, not at import
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True,
+                              defer_build=True)
 
 
 @dataclass(frozen=True)

@@ -9,6 +9,13 @@ import yaml
 
 from .errors import DiagramError, Location
 
+_SAFE = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's parser when installed
+
+
+def safe_load(text: str) -> Any:
+    """Plain safe YAML parse (no line numbers), with libyaml when available."""
+    return yaml.load(text, Loader=_SAFE)  # noqa: S506 - a SafeLoader
+
 
 class LineDict(dict):
     """A mapping from YAML; ``lines[key]`` is the 1-based line of each key."""
@@ -24,7 +31,7 @@ class LineList(list):
     lines: list[int]
 
 
-class _Loader(yaml.SafeLoader):
+class _Loader(_SAFE):
     """SafeLoader building LineDict/LineList (no arbitrary Python objects)."""
 
 

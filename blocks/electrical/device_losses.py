@@ -60,6 +60,8 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator, model_validator
 
+from blocksim.yamlio import safe_load
+
 T_REF_C = 25.0
 KELVIN = 273.15
 
@@ -180,7 +182,7 @@ def load_device(path: str | Path) -> DeviceFile:
     if not path.is_file():
         raise ValueError(f"device file {path} does not exist")
     try:
-        raw = yaml.safe_load(path.read_text())
+        raw = safe_load(path.read_text())
     except yaml.YAMLError as exc:
         raise ValueError(f"device file {path} is not valid YAML: {exc}") from None
     if not isinstance(raw, dict) or not isinstance(raw.get("parameters"), dict):

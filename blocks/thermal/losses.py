@@ -13,9 +13,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from blocksim.kernels import check_axis
+from blocksim.yamlio import safe_load
 
 ALPHA_CU = 3.93e-3  # 1/K, temperature coefficient of annealed copper near 20 °C (IEC 60028)
 
@@ -135,7 +135,7 @@ def load_iron_loss_map(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.nda
                 raise ValueError(f"{path}: missing arrays {missing} (need i_d, i_q, P_fe)")
             i_d, i_q, table = data["i_d"], data["i_q"], data["P_fe"]
     elif suffix in (".yaml", ".yml"):
-        raw = yaml.safe_load(path.read_text()) or {}
+        raw = safe_load(path.read_text()) or {}
         raw = raw.get("parameters", raw)
         missing = [k for k in ("i_d", "i_q", "P_fe") if k not in raw]
         if missing:

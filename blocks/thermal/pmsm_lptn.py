@@ -76,11 +76,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from pydantic import model_validator
 
 from blocksim import BlockParams, Param, Port, register
 from blocksim.blocks.thermal.lptn import Network, NetworkBlock, build_network
+from blocksim.yamlio import safe_load
 
 
 def fill_from_file(cls: type[BlockParams], values: Any, key: str = "data") -> Any:
@@ -91,7 +91,7 @@ def fill_from_file(cls: type[BlockParams], values: Any, key: str = "data") -> An
     path = Path(values[key])
     if not path.is_file():
         raise ValueError(f"{key}: parameter file {path} does not exist")
-    raw = yaml.safe_load(path.read_text()) or {}
+    raw = safe_load(path.read_text()) or {}
     params = raw.get("parameters", raw)
     if not isinstance(params, dict):
         raise ValueError(f"{key}: {path} has no 'parameters:' mapping")

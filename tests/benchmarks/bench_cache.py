@@ -4,7 +4,8 @@ For each workload, two fresh Python processes run the same diagram with the numb
 backend and a shared, initially empty cache folder. Each reports the time from process
 start (interpreter up, before ``import blocksim``) to the moment the compiled loop is
 ready to take its first step, split into imports, load + plan, and generate + compile (or
-load from the cache). The issue's target: the second process ≤ 1 s before its first step.
+load from the cache). Children run with Python's bytecode cache enabled (a normal
+installation), even where the environment sets PYTHONDONTWRITEBYTECODE. The issue's target: the second process ≤ 1 s before its first step.
 
     python tests/benchmarks/bench_cache.py
 """
@@ -47,7 +48,10 @@ print(json.dumps({{"imports": t1 - t0, "plan": t2 - t1, "compile": t3 - t2,
 
 def child(source: str, cache: str) -> dict:
     code = CHILD.format(bench=str(Path(__file__).parent), source=source)
-    env = {**os.environ, "BLOCKSIM_CACHE_DIR": cache}
+    # a normal installation keeps Python's bytecode cache; this sandbox turns it off
+    # (PYTHONDONTWRITEBYTECODE=1), which would add ~0.1 s of compiling .py files per process
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["BLOCKSIM_CACHE_DIR"] = cache
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                          check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -67,7 +71,8 @@ def main() -> None:
             rows.append([name, run, f"{r['imports']:.2f}", f"{r['plan']:.3f}",
                          f"{r['compile']:.2f}", f"{total:.2f}",
                          "compiled" if r["compiled"] else f"cache hit ({r['hits']})"])
-    print("time before the first step, each run a new process sharing one cache folder (s)")
+    print("time before the first step, each run a new process sharing one cache folder (s);"
+          " Python's bytecode cache on, as in a normal installation")
     print(table(rows, ["workload", "process", "imports", "load+plan", "compile/load",
                        "total", "how"]))
     _ = (w1_diagram, w2_diagram)
