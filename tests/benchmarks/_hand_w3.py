@@ -4,8 +4,9 @@ One ``numba.njit`` function written by hand for ``diagrams/thesis/case1_pmsm_mod
 It calls the very same block kernels as blocksim (each block instance's own kernels,
 compiled with ``blocksim.backends.numba_backend.jit_tree``), with the very same parameter
 records (``block.record()``, passed in as arguments), but everything around the kernels
-is written by hand: the signals are named local arrays (allocated once, before the loop),
-the inputs of each kernel are copied from the named outputs that feed them, the
+is written by hand: the signals are named local arrays (on the stack, made once before
+the loop, so LLVM may keep them in registers as it would scalar locals), the inputs of
+each kernel are copied from the named outputs that feed them right before the call, the
 multi-rate schedule (constants at tick 0, the 16 kHz control blocks every 2nd tick of
 31.25 µs, logging every 2nd tick) is hard-coded, and RK4 is written out over the ten
 continuous states (machine ψ_d, ψ_q, θ_e or i_d, i_q, θ_e; rotor ω_M, θ_M per drive).
@@ -30,6 +31,10 @@ from typing import Any
 
 import numpy as np
 from numba import njit
+from numba.core import cgutils
+from numba.core import types as nt
+from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
 
 from blocksim.backends.numba_backend import jit_tree
 from blocksim.plan import make_plan
@@ -52,6 +57,41 @@ LOG_COLUMNS = ["torque_ref.y", "error1.y", "error2.y", "pmsm1.w_M", "pmsm2.w_M",
                "pmsm1.T_e", "pmsm2.T_e", "pmsm1.i_dq[0]", "pmsm1.i_dq[1]", "pmsm2.i_dq[0]",
                "pmsm2.i_dq[1]", "pmsm1.i_dq_ref[0]", "pmsm1.i_dq_ref[1]", "pmsm1.v_dc",
                "pmsm2.v_dc", "pmsm1.P_bat", "pmsm2.P_bat"]
+
+
+@intrinsic(prefer_literal=True)
+def local(typingctx, r, c):  # noqa: ARG001 (numba's intrinsic signature)
+    """``local(r, c)``: an uninitialised (r, c) float64 array on the stack (r = 0: 1-D).
+
+    A hand-written loop keeps its few signals in locals; a stack array is the array form
+    of that (LLVM knows it aliases nothing, so values stay in registers across calls).
+    """
+    if not (isinstance(r, nt.IntegerLiteral) and isinstance(c, nt.IntegerLiteral)):
+        return None
+    nr, nc = int(r.literal_value), int(c.literal_value)
+    shape = (nc,) if nr == 0 else (nr, nc)
+    arrty = nt.Array(nt.float64, len(shape), "C")
+
+    def codegen(context, builder, signature, args):
+        size = max(1, nc if nr == 0 else nr * nc)
+        ptr = cgutils.alloca_once(builder, context.get_value_type(nt.float64),
+                                  size=context.get_constant(nt.intp, size))
+        ary = make_array(arrty)(context, builder)
+        populate_array(ary, data=ptr,
+                       shape=[context.get_constant(nt.intp, d) for d in shape],
+                       strides=[context.get_constant(nt.intp, d)
+                                for d in ([8 * nc, 8] if nr else [8])],
+                       itemsize=context.get_constant(nt.intp, 8), meminfo=None)
+        return ary._getvalue()
+
+    return arrty(r, c), codegen
+
+
+@njit(inline="always")
+def zeros(a):
+    """``a`` filled with 0 (stack arrays start uninitialised); returns ``a``."""
+    a[...] = 0.0
+    return a
 
 
 def check_plan(checked: Any) -> None:
@@ -113,74 +153,79 @@ def build(checked: Any) -> tuple[Any, tuple, np.ndarray]:
          P_g1) = p_d1
         (P_sref2, P_sc2, P_mode2, P_sel2, P_ref2, P_cc2, P_inv2, P_dc2, P_m2, P_r2,
          P_g2) = p_d2
-        e0 = np.zeros(0)  # the x / z of blocks without states
-        e1 = np.zeros(0)  # (the u of sources)
+        e0 = zeros(local(0, 0))  # the x / z of blocks without states
+        e1 = zeros(local(0, 0))  # (the u of sources)
         # ---- signals: each block's outputs, named after the block
-        T_ref = np.zeros(1)      # torque_ref.y
-        T_w = np.zeros(1)        # load.y
-        w_ref = np.zeros(1)      # no_speed.y
-        err1 = np.zeros(1)
-        err2 = np.zeros(1)
-        w_sref1 = np.zeros(1)    # speed_ref.y
-        T_sc1 = np.zeros(1)      # speed_ctrl.T_ref
-        mode1 = np.zeros(1)
-        T_sel1 = np.zeros(1)     # select.y
-        idq_ref1 = np.zeros(2)   # references.i_dq_ref
-        vab_ref1 = np.zeros(2)   # current_ctrl.v_ab_ref
-        inv1 = np.zeros(7)       # inverter: v_ab[2], i_dc, P_loss, P_cond, P_sw, P_ac
-        dc1 = np.zeros(5)        # dc_link: v_dc, v_C, i_bat, P_bat, P_loss_dc
-        m1 = np.zeros(10)        # machine: i_ab[2], i_dq[2], psi_dq[2], T_e, theta_e, P_cu, P_fe
-        rot1 = np.zeros(2)       # rotor: w_M, theta_M
-        gear1 = np.zeros(3)      # gear: T_L, w_w, P_loss
-        w_sref2 = np.zeros(1)
-        T_sc2 = np.zeros(1)
-        mode2 = np.zeros(1)
-        T_sel2 = np.zeros(1)
-        idq_ref2 = np.zeros(2)
-        vab_ref2 = np.zeros(2)
-        inv2 = np.zeros(7)
-        dc2 = np.zeros(5)
-        m2 = np.zeros(10)
-        rot2 = np.zeros(2)
-        gear2 = np.zeros(3)
+        T_ref = zeros(local(0, 1))      # torque_ref.y
+        T_w = zeros(local(0, 1))        # load.y
+        w_ref = zeros(local(0, 1))      # no_speed.y
+        err1 = zeros(local(0, 1))
+        err2 = zeros(local(0, 1))
+        w_sref1 = zeros(local(0, 1))    # speed_ref.y
+        T_sc1 = zeros(local(0, 1))      # speed_ctrl.T_ref
+        mode1 = zeros(local(0, 1))
+        T_sel1 = zeros(local(0, 1))     # select.y
+        idq_ref1 = zeros(local(0, 2))   # references.i_dq_ref
+        vab_ref1 = zeros(local(0, 2))   # current_ctrl.v_ab_ref
+        inv1 = zeros(local(0, 7))       # inverter: v_ab[2], i_dc, P_loss, P_cond, P_sw, P_ac
+        dc1 = zeros(local(0, 5))        # dc_link: v_dc, v_C, i_bat, P_bat, P_loss_dc
+        m1 = zeros(local(0, 10))        # machine: i_ab[2], i_dq[2], psi_dq[2], T_e, theta_e,
+        #                                 P_cu, P_fe
+        rot1 = zeros(local(0, 2))       # rotor: w_M, theta_M
+        gear1 = zeros(local(0, 3))      # gear: T_L, w_w, P_loss
+        w_sref2 = zeros(local(0, 1))
+        T_sc2 = zeros(local(0, 1))
+        mode2 = zeros(local(0, 1))
+        T_sel2 = zeros(local(0, 1))
+        idq_ref2 = zeros(local(0, 2))
+        vab_ref2 = zeros(local(0, 2))
+        inv2 = zeros(local(0, 7))
+        dc2 = zeros(local(0, 5))
+        m2 = zeros(local(0, 10))
+        rot2 = zeros(local(0, 2))
+        gear2 = zeros(local(0, 3))
         i_dc1 = inv1[2:3]        # dc_link.u is the inverter's i_dc, read in place
         i_dc2 = inv2[2:3]
         # ---- inputs of the blocks that read more than one signal
-        u_sc1 = np.zeros(2)      # [w_ref, w_M]
-        u_sel1 = np.zeros(3)     # [T_speed, mode, T_ref]
-        u_ref1 = np.zeros(3)     # [T_ref, w_M, v_C]
-        u_cc1 = np.zeros(7)      # [i_dq_ref[2], i_ab[2], theta_e, w_M, v_C]
-        u_inv1 = np.zeros(5)     # [v_ab_ref[2], v_C, i_ab[2]]
-        u_m1 = np.zeros(3)       # [v_ab[2], w_M]
-        u_r1 = np.zeros(2)       # [T_e, T_L]
-        u_g1 = np.zeros(2)       # [w_M, T_w]
-        u_sc2 = np.zeros(2)
-        u_sel2 = np.zeros(3)
-        u_ref2 = np.zeros(3)
-        u_cc2 = np.zeros(7)
-        u_inv2 = np.zeros(5)
-        u_m2 = np.zeros(3)
-        u_r2 = np.zeros(2)
-        u_g2 = np.zeros(2)
-        u_e1 = np.zeros(2)       # [T_e1, T_ref]
-        u_e2 = np.zeros(2)
+        u_sc1 = zeros(local(0, 2))      # [w_ref, w_M]
+        u_sel1 = zeros(local(0, 3))     # [T_speed, mode, T_ref]
+        u_ref1 = zeros(local(0, 3))     # [T_ref, w_M, v_C]
+        u_cc1 = zeros(local(0, 7))      # [i_dq_ref[2], i_ab[2], theta_e, w_M, v_C]
+        u_inv1 = zeros(local(0, 5))     # [v_ab_ref[2], v_C, i_ab[2]]
+        u_m1 = zeros(local(0, 3))       # [v_ab[2], w_M]
+        u_r1 = zeros(local(0, 2))       # [T_e, T_L]
+        u_g1 = zeros(local(0, 2))       # [w_M, T_w]
+        u_sc2 = zeros(local(0, 2))
+        u_sel2 = zeros(local(0, 3))
+        u_ref2 = zeros(local(0, 3))
+        u_cc2 = zeros(local(0, 7))
+        u_inv2 = zeros(local(0, 5))
+        u_m2 = zeros(local(0, 3))
+        u_r2 = zeros(local(0, 2))
+        u_g2 = zeros(local(0, 2))
+        u_e1 = zeros(local(0, 2))       # [T_e1, T_ref]
+        u_e2 = zeros(local(0, 2))
         # ---- states: x at the step start, xs the stage value kernels see, k1..k4
-        x_m1 = x0[0:3].copy()
-        x_r1 = x0[3:5].copy()
-        x_m2 = x0[5:8].copy()
-        x_r2 = x0[8:10].copy()
-        xs_m1 = x_m1.copy()
-        xs_r1 = x_r1.copy()
-        xs_m2 = x_m2.copy()
-        xs_r2 = x_r2.copy()
-        k_m1 = np.zeros((4, 3))
-        k_r1 = np.zeros((4, 2))
-        k_m2 = np.zeros((4, 3))
-        k_r2 = np.zeros((4, 2))
-        z_sc1 = np.zeros(1)      # speed PI integrator
-        z_cc1 = np.zeros(4)      # FOC: I_d, I_q, delayed v_a, v_b
-        z_sc2 = np.zeros(1)
-        z_cc2 = np.zeros(4)
+        x_m1 = local(0, 3)
+        x_r1 = local(0, 2)
+        x_m2 = local(0, 3)
+        x_r2 = local(0, 2)
+        x_m1[:] = x0[0:3]
+        x_r1[:] = x0[3:5]
+        x_m2[:] = x0[5:8]
+        x_r2[:] = x0[8:10]
+        xs_m1 = local(0, 3)  # (set from x at the top of every tick)
+        xs_r1 = local(0, 2)
+        xs_m2 = local(0, 3)
+        xs_r2 = local(0, 2)
+        k_m1 = zeros(local(4, 3))
+        k_r1 = zeros(local(4, 2))
+        k_m2 = zeros(local(4, 3))
+        k_r2 = zeros(local(4, 2))
+        z_sc1 = zeros(local(0, 1))      # speed PI integrator
+        z_cc1 = zeros(local(0, 4))      # FOC: I_d, I_q, delayed v_a, v_b
+        z_sc2 = zeros(local(0, 1))
+        z_cc2 = zeros(local(0, 4))
         h2 = h * 0.5
         b16 = h * (1.0 / 6.0)
         b13 = h * (1.0 / 3.0)

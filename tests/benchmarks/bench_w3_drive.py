@@ -111,7 +111,7 @@ def main() -> None:
           f"simulated s); numba and hand {args.t} s, python {args.python_t} s simulated; "
           f"median of {args.runs} (python 3) runs after a warm-up; spread = min/max vs median")
     print("run = blocksim.run() wall incl. plan building; loop = compiled loop only; hand "
-          "compile s = the hand loop alone (the kernels were compiled for the engine's run)")
+          "compile s = after the engine's run (kernels it compiled separately are reused)")
     print(table(rows, ["way", "ms per s simulated", "spread", "ratio to hand", "x real time",
                        "compile s"]))
     print(f"python / numba = {py_s / lp:.0f}; numba loop = {lp / steps / n_blocks * 1e9:.1f} ns "
