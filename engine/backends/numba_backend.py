@@ -835,11 +835,32 @@ class _Gen:
                 ind + f"minor_pass(t, {args})",
                 "elif what == 4:  # derivatives at t",
                 ind + f"deriv_pass(t, {args})",
+                "elif what == 5:  # continuous-rate outputs, then derivatives at t",
+                ind + f"minor_pass(t, {args})",
+                ind + f"deriv_pass(t, {args})",
                 "return 0",
             ]
 
         lines += self.function(
             "def evaluate(what, k, t, per, off, xs, z, sig, dx, ubuf, gidx, recs):", eval_body)
+
+        def log_body() -> list[str]:  # variable step: log rows from the solver's states
+            return [
+                "for row in range(ks.shape[0]):",
+                ind + "t = ks[row] * h",
+                *([ind + f"for m in range({nx}):", ind * 2 + "xs[m] = states[row, m]"]
+                  if nx else []),
+                ind + f"minor_pass(t, {args})",
+                *(ind + s for s in self.finite_check()),
+                ind + "if bad:",
+                ind * 2 + "return row",
+                ind + "logt[row] = t",
+                *(ind + s for s in self.log_lines()),
+                "return -1",
+            ]
+
+        lines += self.function(
+            f"def log_pass(ks, h, states, {args}, log_idx, logt, logd):", log_body)
         return "\n".join(lines) + "\n"
 
     def _due_modulo(self) -> list[str]:
@@ -1064,21 +1085,39 @@ class Compiled:
         return (what, k, t, self.per, self.off, self.xs, self.z, self.sig, self.dx,
                 self.ubuf, self.gidx, self.recs)
 
-    def compile(self, variable: bool = False) -> float:
-        """Compile (or load from the disk cache) the run function; returns seconds spent."""
-        global COMPILE_COUNT, LOAD_COUNT
-        from numba import typeof
+    def _log_args(self, ks: np.ndarray, states: np.ndarray, logt: np.ndarray,
+                  logd: np.ndarray) -> tuple:
+        return (ks, self.plan.h, states, self.xs, self.z, self.sig, self.dx, self.ubuf,
+                self.gidx, self.recs, self.plan.log_idx, logt, logd)
 
+    def compile(self, variable: bool = False) -> float:
+        """Compile (or load from the disk cache) the run function; returns seconds spent.
+
+        Variable step: ``evaluate`` (the solver's right-hand side) and ``log_pass``.
+        """
         t0 = time.perf_counter()
         ready = (id(self.gen), variable)
         if ready in _READY:  # this process compiled (or loaded) it already
             self.t_compile = time.perf_counter() - t0
             return self.t_compile
-        fn = self.evaluate_fn if variable else self.fn
         if variable:
-            args = self._eval_args(0, 0, 0.0)
+            n_log = self.plan.log_idx.size
+            self._compile_one(self.evaluate_fn, self._eval_args(0, 0, 0.0))
+            self._compile_one(self.module.log_pass, self._log_args(
+                np.zeros(0, np.int64), np.zeros((0, self.x.size)), np.zeros(0),
+                np.zeros((0, n_log))))
         else:
-            args = self._args(0, 0, np.zeros(0), np.zeros((0, self.plan.log_idx.size)))
+            self._compile_one(self.fn, self._args(0, 0, np.zeros(0),
+                                                  np.zeros((0, self.plan.log_idx.size))))
+        if getattr(self.gen, "memoised", False):
+            _READY.add(ready)
+        self.t_compile = time.perf_counter() - t0
+        return self.t_compile
+
+    def _compile_one(self, fn: Any, args: tuple) -> None:
+        global COMPILE_COUNT, LOAD_COUNT
+        from numba import typeof
+
         sig = tuple(typeof(a) for a in args)
         with _lock:
             before = len(fn.signatures)
@@ -1098,10 +1137,6 @@ class Compiled:
                     self.compiled_now = True
                 else:
                     LOAD_COUNT += 1
-            if getattr(self.gen, "memoised", False):
-                _READY.add(ready)
-        self.t_compile = time.perf_counter() - t0
-        return self.t_compile
 
     # --- running ----------------------------------------------------------------------
     def reset(self) -> None:
@@ -1162,6 +1197,26 @@ class CompiledInterpreter:
     def derivatives(self, t: float) -> np.ndarray:
         self._call(4, 0, t)
         return self.dx
+
+    def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
+        self.xs[:] = x
+        self._call(5, 0, t)
+        return self.dx.copy()
+
+    def log_states(self, ks: list[int], states: np.ndarray, rec: Any) -> None:
+        """Compute and log the rows of a segment in one compiled call."""
+        n = len(ks)
+        while rec.count + n > len(rec.time):
+            rec._grow()
+        a = rec.count
+        c = self.c
+        bad = c.module.log_pass(*c._log_args(np.asarray(ks, dtype=np.int64),
+                                             np.ascontiguousarray(states),
+                                             rec.time[a:a + n], rec.data[a:a + n]))
+        if bad >= 0:
+            rec.count += int(bad)
+            raise c.fail(int(ks[bad]))
+        rec.count += n
 
     def updates(self, k: int, t: float) -> None:
         self._call(1, k, t)

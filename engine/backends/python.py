@@ -7,6 +7,8 @@ reference the compiled backend is compared with.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ..errors import SimulationError
@@ -89,6 +91,21 @@ class Interpreter:
             except Exception as exc:
                 raise self._fail(c, t, exc) from exc
         return self.dx
+
+    def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
+        """dx/dt at state ``x`` (continuous-rate outputs first), a new array."""
+        self.xs[:] = x
+        self.outputs(0, t, major=False)
+        return self.derivatives(t).copy()
+
+    def log_states(self, ks: list[int], states: np.ndarray, rec: Any) -> None:
+        """Log rows at ticks ``ks`` from the states there (one row of ``states`` each)."""
+        h = self.plan.h
+        for j, xj in zip(ks, states, strict=True):
+            self.xs[:] = xj
+            self.outputs(int(j), j * h, major=False)
+            self.check_finite(j * h)
+            rec.record(j * h, self.sig)
 
     def updates(self, k: int, t: float) -> None:
         sig = self.sig

@@ -48,9 +48,7 @@ def run_variable(
     stats = {"nfev": 0, "segments": 0}
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
-        it.xs[:] = y
-        it.outputs(0, t, major=False)
-        return it.derivatives(t).copy()
+        return it.rhs(t, y)
 
     events = _event_ticks(it)
     for seg, k in enumerate(events):
@@ -88,11 +86,8 @@ def run_variable(
             states = sol.y.T
         else:
             states = np.zeros((len(inner) + 1, 0))
-        for j, xj in zip(inner, states[:-1], strict=True):
-            it.xs[:] = xj
-            it.outputs(int(j), j * h, major=False)
-            it.check_finite(j * h)
-            rec.record(j * h, it.sig)
+        if inner:
+            it.log_states(inner, states[:-1], rec)
         it.x[:] = states[-1]
         stats["segments"] += 1
         if progress is not None:

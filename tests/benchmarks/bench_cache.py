@@ -5,7 +5,8 @@ backend and a shared, initially empty cache folder. Each reports the time from p
 start (interpreter up, before ``import blocksim``) to the moment the compiled loop is
 ready to take its first step, split into imports, load + plan, and generate + compile (or
 load from the cache). Children run with Python's bytecode cache enabled (a normal
-installation), even where the environment sets PYTHONDONTWRITEBYTECODE. The issue's target: the second process ≤ 1 s before its first step.
+installation), even where the environment sets PYTHONDONTWRITEBYTECODE. The issue's
+target: the second process ≤ 1 s before its first step.
 
     python tests/benchmarks/bench_cache.py
 """

@@ -238,5 +238,4 @@ def test_bank_of_identical_blocks_runs_as_group_loops(method):
 
 
 def blocksim_plan(d):
-    
     return plan.make_plan(blocksim.load(d))
