@@ -78,6 +78,9 @@ def run_variable(
             )
             stats["nfev"] += sol.nfev
             if sol.status < 0:
+                reached = inner[: min(len(inner), sol.t.size)]
+                if reached:  # keep the rows the solver got to before it failed
+                    it.log_states(reached, sol.y.T[: len(reached)], rec)
                 raise SimulationError(
                     f"solver {method} failed at t ≈ {sol.t[-1] if sol.t.size else t:.9g} s: "
                     f"{sol.message}",

@@ -131,6 +131,35 @@ def test_second_run_in_a_new_process_loads_from_the_disk_cache(tmp_path):
     assert second == ["0", "1"]  # loaded from the cache, nothing compiled
 
 
+def _blows_up_at_2ms(solver: dict) -> dict:
+    return {
+        "blocksim": 1,
+        "blocks": {
+            "ramp": {"type": "sources.step", "params": {"t_step": 2e-3, "initial": 1.0,
+                                                          "final": 0.0}},
+            "one": {"type": "sources.constant", "params": {"value": 1.0}},
+            "div": {"type": "math.product", "params": {"ops": "*/"}},
+            "lag": {"type": "linear.first_order", "params": {"tau": 0.1}},
+        },
+        "connections": ["one.y -> div.u1", "ramp.y -> div.u2", "div.y -> lag.u"],
+        "solver": solver,
+        "log": {"interval": 1e-4},
+    }
+
+
+def test_non_finite_value_in_a_variable_step_run_is_reported_like_the_python_backend():
+    d = _blows_up_at_2ms({"method": "RK45", "t_end": 0.01})
+    errors = {}
+    for backend in ("python", "numba"):
+        with pytest.raises(SimulationError) as info:
+            blocksim.run(d, backend=backend)
+        errors[backend] = info.value
+    assert str(errors["numba"]) == str(errors["python"])
+    assert errors["numba"].results.status == "failed"
+    assert len(errors["numba"].results.time) > 10  # the rows before the failure are kept
+    assert_same(errors["python"].results, errors["numba"].results)
+
+
 def test_non_finite_value_is_reported_like_the_python_backend():
     d = {
         "blocksim": 1,
