@@ -166,7 +166,8 @@ def _fixed_view() -> Any:
 _STACK_ARRAY: list[Any] = []
 
 
-def _stack_array() -> Any:
+def stack_array_intrinsic() -> Any:
+    """The ``stack_array(r, c)`` intrinsic (made once; also for hand-written loops)."""
     if not _STACK_ARRAY:
         _STACK_ARRAY.append(_make_stack_array())
     return _STACK_ARRAY[0]
@@ -971,7 +972,7 @@ def _load_module(g: Generated, cache: bool) -> types.ModuleType:
         mod = types.ModuleType(name)
     for kname, fn in g.kernels.items():
         setattr(mod, kname, fn if isinstance(fn, type) else jit_tree(fn))
-    mod.stack_array = _stack_array()
+    mod.stack_array = stack_array_intrinsic()
     mod.fixed_view = _fixed_view()
     sys.modules[name] = mod
     if path is not None:

@@ -31,12 +31,8 @@ from typing import Any
 
 import numpy as np
 from numba import njit
-from numba.core import cgutils
-from numba.core import types as nt
-from numba.extending import intrinsic
-from numba.np.arrayobj import make_array, populate_array
 
-from blocksim.backends.numba_backend import jit_tree
+from blocksim.backends.numba_backend import jit_tree, stack_array_intrinsic
 from blocksim.plan import make_plan
 
 DRIVE = ["speed_ref", "speed_ctrl", "mode", "select", "references", "current_ctrl",
@@ -59,32 +55,11 @@ LOG_COLUMNS = ["torque_ref.y", "error1.y", "error2.y", "pmsm1.w_M", "pmsm2.w_M",
                "pmsm2.v_dc", "pmsm1.P_bat", "pmsm2.P_bat"]
 
 
-@intrinsic(prefer_literal=True)
-def local(typingctx, r, c):  # noqa: ARG001 (numba's intrinsic signature)
-    """``local(r, c)``: an uninitialised (r, c) float64 array on the stack (r = 0: 1-D).
-
-    A hand-written loop keeps its few signals in locals; a stack array is the array form
-    of that (LLVM knows it aliases nothing, so values stay in registers across calls).
-    """
-    if not (isinstance(r, nt.IntegerLiteral) and isinstance(c, nt.IntegerLiteral)):
-        return None
-    nr, nc = int(r.literal_value), int(c.literal_value)
-    shape = (nc,) if nr == 0 else (nr, nc)
-    arrty = nt.Array(nt.float64, len(shape), "C")
-
-    def codegen(context, builder, signature, args):
-        size = max(1, nc if nr == 0 else nr * nc)
-        ptr = cgutils.alloca_once(builder, context.get_value_type(nt.float64),
-                                  size=context.get_constant(nt.intp, size))
-        ary = make_array(arrty)(context, builder)
-        populate_array(ary, data=ptr,
-                       shape=[context.get_constant(nt.intp, d) for d in shape],
-                       strides=[context.get_constant(nt.intp, d)
-                                for d in ([8 * nc, 8] if nr else [8])],
-                       itemsize=context.get_constant(nt.intp, 8), meminfo=None)
-        return ary._getvalue()
-
-    return arrty(r, c), codegen
+#: ``local(r, c)``: an uninitialised (r, c) float64 array on the stack (r = 0: 1-D), the
+#: engine's own intrinsic. A hand-written loop keeps its few signals in locals; a stack
+#: array is the array form of that (LLVM knows it aliases nothing, so values stay in
+#: registers across calls).
+local = stack_array_intrinsic()
 
 
 @njit(inline="always")

@@ -161,18 +161,7 @@ def test_non_finite_value_in_a_variable_step_run_is_reported_like_the_python_bac
 
 
 def test_non_finite_value_is_reported_like_the_python_backend():
-    d = {
-        "blocksim": 1,
-        "blocks": {
-            "ramp": {"type": "sources.step", "params": {"t_step": 2e-3, "initial": 1.0,
-                                                          "final": 0.0}},
-            "one": {"type": "sources.constant", "params": {"value": 1.0}},
-            "div": {"type": "math.product", "params": {"ops": "*/"}},
-            "lag": {"type": "linear.first_order", "params": {"tau": 0.1}},
-        },
-        "connections": ["one.y -> div.u1", "ramp.y -> div.u2", "div.y -> lag.u"],
-        "solver": {"method": "rk4", "step": 1e-4, "t_end": 0.01},
-    }
+    d = _blows_up_at_2ms({"method": "rk4", "step": 1e-4, "t_end": 0.01})
     errors = {}
     for backend in ("python", "numba"):
         with pytest.raises(SimulationError) as info:
