@@ -202,9 +202,11 @@ def _helper_functions(fn: types.FunctionType) -> dict[str, types.FunctionType]:
     return out
 
 
-#: kernels (with their helpers) up to this many bytes of bytecode are inlined into the
-#: generated loop; larger ones are compiled once and called (compile time stays bounded)
-INLINE_MAX = 1100
+#: kernels (with their helpers) up to this many bytes of bytecode are inlined by numba
+#: into the generated loop; larger ones are compiled once and called (LLVM may still
+#: inline them). Measured: 100 and 1100 give the same loop speed on W1, W2 and case 1,
+#: case 1 compiles in 21 s instead of 29 s with 100
+INLINE_MAX = 100
 
 
 def code_size(fn: types.FunctionType, seen: set | None = None) -> int:
