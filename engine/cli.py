@@ -77,9 +77,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     if checked.model.plugins:
         print(f"imported plugin modules: {', '.join(checked.model.plugins)}", file=sys.stderr)
     out = Path(args.output) if args.output else Path(Path(args.diagram).with_suffix(".csv").name)
+    budget = _streaming_budget(checked, out, args)
     update, close = _progress_bar(not args.no_progress)
-    if args.memory_budget is not None:
-        return _run_streamed(checked, out, args.memory_budget, update, close)
+    if budget is not None:
+        return _run_streamed(checked, out, budget, update, close)
     code = EXIT_OK
     try:
         res = api.run(checked, backend=args.backend, progress=update)
@@ -111,9 +112,42 @@ def cmd_run(args: argparse.Namespace) -> int:
     return code
 
 
+def _streaming_budget(checked, out: Path, args: argparse.Namespace) -> float | None:
+    """MB to stream the log under, or None to hold it in memory.
+
+    Streams when asked (``--memory-budget``) and, on its own, when the whole log would
+    exceed the default budget; says why, or what to change when it cannot stream.
+    """
+    from .plan import plan_for
+    from .streaming import DEFAULT_MEMORY_BUDGET_MB, STREAM_FORMATS, log_bytes
+
+    if args.memory_budget is not None:
+        return args.memory_budget
+    size_mb = log_bytes(plan_for(checked)) / 2**20
+    if size_mb <= DEFAULT_MEMORY_BUDGET_MB:
+        return None
+    problem = []
+    if out.suffix.lower() not in STREAM_FORMATS:
+        problem.append(f"write {' or '.join(STREAM_FORMATS)} (-o), not {out.suffix}")
+    if not checked.model.solver.fixed_step:
+        problem.append("use a fixed-step solver (euler, heun, rk4)")
+    if args.backend == "python":
+        problem.append("drop --backend python")
+    if problem:
+        raise BlocksimError(
+            f"the log of this run would take {size_mb:.0f} MB, more than the memory budget "
+            f"({DEFAULT_MEMORY_BUDGET_MB:.0f} MB). To stream it to the file in chunks, "
+            f"{'; '.join(problem)}. Or log less (log: interval, signals), or raise the "
+            "budget with --memory-budget MB.")
+    print(f"blocksim: the log would take {size_mb:.0f} MB (> {DEFAULT_MEMORY_BUDGET_MB:.0f} MB):"
+          f" streaming it to {out} in chunks (--memory-budget MB sets the budget)",
+          file=sys.stderr)
+    return DEFAULT_MEMORY_BUDGET_MB
+
+
 def _run_streamed(checked, out: Path, budget_mb: float, update, close) -> int:
-    """Compiled run whose log goes to a CSV file in chunks (memory bounded by the budget)."""
-    from .backends.numba_backend import run_to_file
+    """Compiled run whose log goes to the file in chunks (memory bounded by the budget)."""
+    from .streaming import run_to_file
 
     try:
         summary = run_to_file(checked, out, memory_budget=int(budget_mb * 2**20),
@@ -122,10 +156,17 @@ def _run_streamed(checked, out: Path, budget_mb: float, update, close) -> int:
         print(f"blocksim: run stopped: {exc}", file=sys.stderr)
         print(f"results: {out} (partial: everything computed before the stop)")
         return EXIT_FAILED_RUN
+    except KeyboardInterrupt:
+        print("blocksim: interrupted", file=sys.stderr)
+        print(f"results: {out} (partial: everything computed before the stop)")
+        return EXIT_INTERRUPTED
     finally:
         close()
     print(f"results: {out} ({summary['rows']} rows streamed in {summary['chunks']} chunks, "
           f"{summary['wall_time_s']:.3g} s wall, numba backend)")
+    if checked.model.plots:
+        print(f"         figures are not drawn for a streamed run: plot the file with "
+              f"`blocksim plot {out} -o figure.png`")
     return EXIT_OK
 
 
@@ -246,8 +287,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", help="also draw the diagram's first `plot:` figure (or the "
                    "first signals) to this file")
     p.add_argument("--memory-budget", type=float, metavar="MB",
-                   help="stream the log to the (CSV) results file in chunks holding at most "
-                   "this many MB in memory (numba backend, fixed step; no --plot)")
+                   help="stream the log to the (CSV or Parquet) results file in chunks "
+                   "holding at most this many MB in memory (numba backend, fixed step; no "
+                   "--plot). Runs whose log would exceed 1024 MB stream on their own")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true",
                    help="do not draw the figures the diagram's `plot:` sends to files")

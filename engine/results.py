@@ -189,6 +189,9 @@ def read(path: str | Path) -> Results:
 
         table = pq.read_table(path)
         meta = json.loads(table.schema.metadata[b"blocksim"])
+        meta_path = path.with_suffix(".meta.json")  # a streamed file's final status
+        if meta_path.exists():
+            meta.update(json.loads(meta_path.read_text()))
         cols = [c for c in table.column_names if c != "time"]
         data = (
             np.column_stack([table[c].to_numpy() for c in cols])

@@ -23,7 +23,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from _bench_common import w1_diagram  # noqa: E402
 
-from blocksim.backends import numba_backend as nb  # noqa: E402
+from blocksim.streaming import run_to_file  # noqa: E402
 
 
 def rss_mb() -> float:
@@ -38,11 +38,11 @@ def main() -> None:
     os.environ.setdefault("BLOCKSIM_CACHE_DIR", tempfile.mkdtemp(prefix="bs_bench_"))
     out = Path(tempfile.mkdtemp(prefix="bs_stream_")) / "w1_long.csv"
     d = w1_diagram(args.t_end, log_interval=1e-3)
-    nb.run_to_file(w1_diagram(1e-2, log_interval=1e-3), out)  # compile first
+    run_to_file(w1_diagram(1e-2, log_interval=1e-3), out)  # compile first
     rss0 = rss_mb()
     tracemalloc.start()
     t0 = time.perf_counter()
-    info = nb.run_to_file(d, out, memory_budget=int(args.budget))
+    info = run_to_file(d, out, memory_budget=int(args.budget))
     wall = time.perf_counter() - t0
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()

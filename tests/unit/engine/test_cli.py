@@ -106,6 +106,39 @@ def test_run_streams_under_a_memory_budget(tmp_path, run_cli):
     np.testing.assert_array_equal(streamed.data, direct.data)
 
 
+@pytest.fixture
+def tiny_default_budget(monkeypatch):
+    """A default memory budget of 0.05 MB: multi_rate's 6401 rows × 5 columns exceed it."""
+    from blocksim import streaming
+
+    monkeypatch.setattr(streaming, "DEFAULT_MEMORY_BUDGET_MB", 0.05)
+
+
+@pytest.mark.usefixtures("tiny_default_budget")
+def test_a_log_larger_than_the_default_budget_streams_on_its_own(tmp_path, run_cli):
+    out = tmp_path / "mr.csv"
+    code, stdout, err = run_cli("run", EXAMPLES / "multi_rate.yaml", "-o", out, "--no-progress")
+    assert code == 0, err
+    assert "streaming it to" in err and "streamed in" in stdout
+    ref = read(out)
+    assert ref.metadata["streamed"] is True and len(ref.time) == 6401
+
+
+@pytest.mark.usefixtures("tiny_default_budget")
+@pytest.mark.parametrize("extra,advice", [
+    (["-o", "mr.npz"], "write .csv or .parquet"),
+    (["-o", "mr.csv", "--backend", "python"], "drop --backend python"),
+    (["-o", "mr.csv", "--solver", "RK45"], "fixed-step solver"),
+])
+def test_a_log_too_large_to_hold_that_cannot_stream_says_what_to_do(tmp_path, run_cli,
+                                                                    monkeypatch, extra, advice):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run_cli("run", EXAMPLES / "multi_rate.yaml", *extra, "--no-progress")
+    assert code == 2
+    assert "more than the memory budget" in err and advice in err
+    assert not list(tmp_path.iterdir())  # nothing was run or written
+
+
 def test_capability_command_from_a_library_entry_point(tmp_path, run_cli):
     params = Path(__file__).parents[3] / "diagrams" / "params" / "machine_ref.yaml"
     csv = tmp_path / "cap.csv"

@@ -19,6 +19,8 @@ import blocksim
 from blocksim import plan
 from blocksim.backends import numba_backend as nb
 from blocksim.errors import SimulationError
+from blocksim.results import read
+from blocksim.streaming import run_to_file
 
 DIAGRAMS = Path(__file__).parents[3] / "diagrams"
 
@@ -215,15 +217,19 @@ def test_progress_is_reported_from_the_compiled_loop():
     assert len(seen) >= 10 and seen == sorted(seen) and seen[-1] == pytest.approx(0.05)
 
 
-def test_streaming_writes_the_same_rows_in_chunks(tmp_path):
-    out = tmp_path / "run.csv"
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_streaming_writes_the_same_rows_in_chunks(tmp_path, suffix):
+    if suffix == ".parquet":
+        pytest.importorskip("pyarrow")
+    out = tmp_path / f"run{suffix}"
     ref = blocksim.run(rl_loop(), backend="numba")
-    info = nb.run_to_file(rl_loop(), out, memory_budget=1024)
+    info = run_to_file(rl_loop(), out, memory_budget=1024)
     assert info["chunks"] > 3 and info["rows"] == len(ref.time)
-    table = np.loadtxt(out, delimiter=",", skiprows=1)
-    np.testing.assert_array_equal(table[:, 0], ref.time)
-    np.testing.assert_array_equal(table[:, 1:], ref.data)
-    assert out.with_suffix(".meta.json").exists()
+    back = read(out)
+    np.testing.assert_array_equal(back.time, ref.time)
+    np.testing.assert_array_equal(back.data, ref.data)
+    assert back.columns == ref.columns and back.metadata["streamed"] is True
+    assert back.status == "ok" and out.with_suffix(".meta.json").exists()
 
 
 def test_variable_step_runs_compiled_and_matches():

@@ -1,0 +1,140 @@
+"""Long runs in bounded memory: the compiled loop's log rows appended to a file per chunk.
+
+``run_to_file(diagram, "out.csv" | "out.parquet", memory_budget=bytes)`` runs a
+fixed-step diagram on the numba backend; at most ``memory_budget`` bytes of log data
+are in memory however long ``t_end`` is. The command line uses it for
+``blocksim run -o out.csv --memory-budget MB`` and, on its own, whenever a run's log
+would not fit the default budget (:data:`DEFAULT_MEMORY_BUDGET_MB`).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .backends.numba_backend import Sink, prepare, run_fixed_numba
+from .errors import BlocksimError, SimulationError
+from .plan import Plan
+
+#: log data a command-line run holds in memory before it streams to the file instead
+DEFAULT_MEMORY_BUDGET_MB = 1024.0
+#: results formats that can be written chunk by chunk
+STREAM_FORMATS = (".csv", ".parquet")
+
+
+def log_bytes(plan: Plan) -> int:
+    """Bytes of the whole log of a run (time + logged columns, float64)."""
+    return 8 * (1 + plan.log_idx.size) * (plan.n_steps // plan.log_every + 1)
+
+
+class CsvSink(Sink):
+    """Appends chunks to a CSV file (the format of :meth:`Results.write`)."""
+
+    def __init__(self, path: Path, columns: list[str], meta: dict[str, Any]):
+        self.fh = open(path, "w", encoding="utf-8")  # noqa: SIM115 - closed by close()
+        self.fh.write(",".join(["time", *columns]) + "\n")
+        self.rows = 0
+
+    def write(self, t: np.ndarray, d: np.ndarray) -> None:
+        fmt = ",".join(["%.17g"] * (1 + d.shape[1]))
+        for a in range(0, t.shape[0], 1024):  # small pieces: little memory beyond the chunk
+            tt, dd = t[a:a + 1024].tolist(), d[a:a + 1024].tolist()
+            self.fh.write("".join(fmt % (ti, *di) + "\n" for ti, di in zip(tt, dd, strict=True)))
+        self.rows += t.shape[0]
+
+    def close(self) -> None:
+        self.fh.close()
+
+
+class ParquetSink(Sink):
+    """Appends chunks to a Parquet file as row groups (columns as :meth:`Results.write`).
+
+    The metadata known when the run starts goes into the file's schema; the final status
+    and times go beside it (``<name>.meta.json``), as for CSV.
+    """
+
+    def __init__(self, path: Path, columns: list[str], meta: dict[str, Any]):
+        try:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+        except ImportError:
+            raise BlocksimError(
+                "Parquet output needs pyarrow: pip install 'blocksim[parquet]'") from None
+        self.pa = pa
+        fields = [pa.field(c, pa.float64()) for c in ["time", *columns]]
+        self.schema = pa.schema(fields, metadata={"blocksim": json.dumps(meta, default=str)})
+        self.writer = pq.ParquetWriter(path, self.schema)
+        self.rows = 0
+
+    def write(self, t: np.ndarray, d: np.ndarray) -> None:
+        piece = max(4096, t.shape[0] // 4)  # converted piece by piece: little extra memory
+        for a in range(0, t.shape[0], piece):
+            cols = [t[a:a + piece], *(d[a:a + piece, i] for i in range(d.shape[1]))]
+            arrays = [self.pa.array(np.ascontiguousarray(c)) for c in cols]
+            self.writer.write_table(self.pa.Table.from_arrays(arrays, schema=self.schema))
+        self.rows += t.shape[0]
+
+    def close(self) -> None:
+        self.writer.close()
+
+
+_SINKS = {".csv": CsvSink, ".parquet": ParquetSink}
+
+
+def run_to_file(source: Any, path: str | Path, t_end: float | None = None,
+                overrides: dict[str, Any] | None = None, solver: dict[str, Any] | None = None,
+                memory_budget: int = int(DEFAULT_MEMORY_BUDGET_MB * 2**20),
+                progress: Callable[[float, float], None] | None = None) -> dict[str, Any]:
+    """Run a fixed-step diagram on the numba backend, streaming the log to CSV or Parquet.
+
+    At most ``memory_budget`` bytes of log data are held in memory (one chunk of rows, 3/4
+    of the budget, and the piece of it being converted); each chunk is appended to
+    ``path`` as soon as it is computed. Metadata goes beside it (``<name>.meta.json``).
+    On a failed run the rows computed so far are kept and the :class:`SimulationError`
+    is raised. Returns a summary: rows, chunks, wall and compile times.
+    """
+    from . import api
+    from .plan import plan_for
+
+    path = Path(path)
+    sink_type = _SINKS.get(path.suffix.lower())
+    if sink_type is None:
+        raise BlocksimError(f"streaming writes {' or '.join(STREAM_FORMATS)} files; got "
+                            f"'{path.suffix}' for {path}")
+    checked = api.load(source, overrides, solver)
+    s = checked.model.solver
+    if not s.fixed_step:
+        raise BlocksimError("streaming to a file needs a fixed-step solver (euler, heun, rk4)")
+    p = plan_for(checked, t_end)
+    c = prepare(p, s.method)
+    meta = api._metadata(checked, p, "numba")
+    meta["compile_s"] = c.t_compile
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.part")
+    sink = sink_type(tmp, list(p.log_columns), meta)
+    tick = None if progress is None else (lambda k: progress(k * p.h, p.t_end))
+    t0 = time.perf_counter()
+    status, message, error, chunks = "ok", "", None, 0
+    try:
+        # 3/4 of the budget for the chunk's rows, the rest for writing them out
+        chunks = run_fixed_numba(c, sink, tick, chunk_budget=max(1, 3 * memory_budget // 4))
+    except SimulationError as exc:
+        status, message, error = "failed", str(exc), exc
+    except KeyboardInterrupt as exc:  # the rows so far stay in the file, said in the metadata
+        status, message, error = "interrupted", "interrupted by the user", exc
+    finally:
+        sink.close()
+        os.replace(tmp, path)
+    meta.update(wall_time_s=time.perf_counter() - t0, status=status, message=message,
+                streamed=True, memory_budget=memory_budget, rows=sink.rows)
+    path.with_suffix(".meta.json").write_text(json.dumps(meta, indent=2, default=str))
+    if error is not None:
+        raise error
+    return {"rows": sink.rows, "chunks": chunks, "wall_time_s": meta["wall_time_s"],
+            "compile_s": c.t_compile, "path": path}
