@@ -36,6 +36,9 @@ def log_bytes(plan: Plan) -> int:
 class CsvSink(Sink):
     """Appends chunks to a CSV file (the format of :meth:`Results.write`)."""
 
+    #: share of the memory budget for a chunk's rows (the rest: text being formatted)
+    chunk_share = 0.75
+
     def __init__(self, path: Path, columns: list[str], meta: dict[str, Any]):
         self.fh = open(path, "w", encoding="utf-8")  # noqa: SIM115 - closed by close()
         self.fh.write(",".join(["time", *columns]) + "\n")
@@ -59,6 +62,9 @@ class ParquetSink(Sink):
     and times go beside it (``<name>.meta.json``), as for CSV.
     """
 
+    #: share of the memory budget for a chunk's rows (the rest: pieces being encoded)
+    chunk_share = 0.5
+
     def __init__(self, path: Path, columns: list[str], meta: dict[str, Any]):
         try:
             import pyarrow as pa
@@ -69,11 +75,11 @@ class ParquetSink(Sink):
         self.pa = pa
         fields = [pa.field(c, pa.float64()) for c in ["time", *columns]]
         self.schema = pa.schema(fields, metadata={"blocksim": json.dumps(meta, default=str)})
-        self.writer = pq.ParquetWriter(path, self.schema)
+        self.writer = pq.ParquetWriter(path, self.schema, use_dictionary=False)
         self.rows = 0
 
     def write(self, t: np.ndarray, d: np.ndarray) -> None:
-        piece = max(4096, t.shape[0] // 4)  # converted piece by piece: little extra memory
+        piece = max(4096, t.shape[0] // 8)  # converted piece by piece: little extra memory
         for a in range(0, t.shape[0], piece):
             cols = [t[a:a + piece], *(d[a:a + piece, i] for i in range(d.shape[1]))]
             arrays = [self.pa.array(np.ascontiguousarray(c)) for c in cols]
@@ -94,7 +100,8 @@ def run_to_file(source: Any, path: str | Path, t_end: float | None = None,
     """Run a fixed-step diagram on the numba backend, streaming the log to CSV or Parquet.
 
     At most ``memory_budget`` bytes of log data are held in memory (one chunk of rows, 3/4
-    of the budget, and the piece of it being converted); each chunk is appended to
+    of the budget for CSV and 1/2 for Parquet, and the piece of it being written out);
+    each chunk is appended to
     ``path`` as soon as it is computed. Metadata goes beside it (``<name>.meta.json``).
     On a failed run the rows computed so far are kept and the :class:`SimulationError`
     is raised. Returns a summary: rows, chunks, wall and compile times.
@@ -122,8 +129,8 @@ def run_to_file(source: Any, path: str | Path, t_end: float | None = None,
     t0 = time.perf_counter()
     status, message, error, chunks = "ok", "", None, 0
     try:
-        # 3/4 of the budget for the chunk's rows, the rest for writing them out
-        chunks = run_fixed_numba(c, sink, tick, chunk_budget=max(1, 3 * memory_budget // 4))
+        chunks = run_fixed_numba(c, sink, tick,
+                                 chunk_budget=max(1, int(sink.chunk_share * memory_budget)))
     except SimulationError as exc:
         status, message, error = "failed", str(exc), exc
     except KeyboardInterrupt as exc:  # the rows so far stay in the file, said in the metadata

@@ -1,4 +1,4 @@
-"""Long run with the log streamed to a CSV file under a memory budget.
+"""Long run with the log streamed to a CSV (or Parquet) file under a memory budget.
 
 W1 (PI current loop, rk4 at 62.5 µs) for 1800 s, logging plant.y and pi.y every 1 ms
 (1.8 million rows): the log would need ~43 MB in memory; streamed in chunks of at most
@@ -6,7 +6,7 @@ W1 (PI current loop, rk4 at 62.5 µs) for 1800 s, logging plant.y and pi.y every
 Python/NumPy allocations during the run (tracemalloc, which sees every NumPy buffer) and
 the process's peak resident set growth over the run (getrusage).
 
-    python tests/benchmarks/bench_streaming.py [--t-end 1800] [--budget 4e6]
+    python tests/benchmarks/bench_streaming.py [--t-end 1800] [--budget 4e6] [--format parquet]
 """
 
 from __future__ import annotations
@@ -34,9 +34,10 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--t-end", type=float, default=1800.0)
     ap.add_argument("--budget", type=float, default=4e6, help="bytes of log rows in memory")
+    ap.add_argument("--format", choices=["csv", "parquet"], default="csv")
     args = ap.parse_args()
     os.environ.setdefault("BLOCKSIM_CACHE_DIR", tempfile.mkdtemp(prefix="bs_bench_"))
-    out = Path(tempfile.mkdtemp(prefix="bs_stream_")) / "w1_long.csv"
+    out = Path(tempfile.mkdtemp(prefix="bs_stream_")) / f"w1_long.{args.format}"
     d = w1_diagram(args.t_end, log_interval=1e-3)
     run_to_file(w1_diagram(1e-2, log_interval=1e-3), out)  # compile first
     rss0 = rss_mb()
@@ -46,6 +47,11 @@ def main() -> None:
     wall = time.perf_counter() - t0
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
+    arrow = ""
+    if args.format == "parquet":  # pyarrow allocates outside tracemalloc's view
+        import pyarrow as pa
+
+        arrow = f", pyarrow pool peak {pa.default_memory_pool().max_memory() / 1e6:.2f} MB"
     rows = info["rows"]
     full_log = rows * 3 * 8
     print(f"W1 for {args.t_end:g} s simulated ({args.t_end / 62.5e-6:.3g} steps), log every 1 ms "
@@ -54,7 +60,7 @@ def main() -> None:
           f"(the whole log would be {full_log / 1e6:.1f} MB)")
     print(f"  chunks written             : {info['chunks']}")
     print(f"  peak traced allocations    : {peak / 1e6:.2f} MB during the run "
-          "(chunk buffers + CSV formatting)")
+          f"(chunk buffers + formatting){arrow}")
     print(f"  peak RSS growth            : {rss_mb() - rss0:.1f} MB (process peak "
           f"{rss_mb():.0f} MB, of which numba/LLVM before the run {rss0:.0f} MB)")
     print(f"  wall time                  : {wall:.1f} s ({info['wall_time_s']:.1f} s in the "
