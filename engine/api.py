@@ -31,6 +31,11 @@ def load(source: Source | checks.Checked, overrides: dict[str, Any] | None = Non
     keys of the ``solver:`` section (e.g. ``{"method": "RK45"}``).
     """
     if isinstance(source, checks.Checked):
+        if overrides or solver:
+            raise BlocksimError(
+                "overrides and solver settings apply when a diagram is loaded: pass them to "
+                "blocksim.load(path, overrides=..., solver=...) or give run() the path or "
+                "dict instead of the loaded model")
         return source
     m = model.build(source, overrides)
     if solver:

@@ -140,3 +140,17 @@ def test_instance_swaps_a_block_type(write):
     assert checked.model.blocks["a.lag"].type_name == "linear.first_order"
     checked = blocksim.load(write("d.yaml", text), overrides={"a.lag.tau": 0.25})
     assert checked.model.blocks["a.lag"].params.tau == 0.25
+
+
+def test_overrides_for_an_already_loaded_model_are_refused_not_ignored():
+    d = {
+        "blocksim": 1, "parameters": {"tau": 0.5},
+        "blocks": {"c": {"type": "sources.constant", "params": {"value": 1.0}},
+                   "lag": {"type": "linear.first_order", "params": {"tau": "tau"}}},
+        "connections": ["c.y -> lag.u"], "solver": {"method": "rk4", "step": 0.01, "t_end": 0.1}}
+    checked = blocksim.load(d)
+    with pytest.raises(blocksim.BlocksimError, match="blocksim.load"):
+        blocksim.run(checked, overrides={"tau": 0.1})
+    with pytest.raises(blocksim.BlocksimError, match="solver settings"):
+        blocksim.run(checked, solver={"method": "euler"})
+    assert blocksim.run(blocksim.load(d, overrides={"tau": 0.1})).ok
