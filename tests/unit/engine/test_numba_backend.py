@@ -149,6 +149,7 @@ def _blows_up_at_2ms(solver: dict) -> dict:
     }
 
 
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # inf − inf in scipy's stages: intended
 def test_non_finite_value_in_a_variable_step_run_is_reported_like_the_python_backend():
     d = _blows_up_at_2ms({"method": "RK45", "t_end": 0.01})
     errors = {}
