@@ -150,29 +150,21 @@ def _blows_up_at_2ms(solver: dict) -> dict:
 
 
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")  # inf − inf in scipy's stages: intended
-def test_non_finite_value_in_a_variable_step_run_is_reported_like_the_python_backend():
-    d = _blows_up_at_2ms({"method": "RK45", "t_end": 0.01})
+@pytest.mark.parametrize("solver,says", [
+    ({"method": "rk4", "step": 1e-4, "t_end": 0.01}, "div.y"),  # names block and output
+    ({"method": "RK45", "t_end": 0.01}, "RK45 failed"),  # scipy gives up first
+])
+def test_non_finite_value_is_reported_like_the_python_backend(solver, says):
+    d = _blows_up_at_2ms(solver)
     errors = {}
     for backend in ("python", "numba"):
         with pytest.raises(SimulationError) as info:
             blocksim.run(d, backend=backend)
         errors[backend] = info.value
     assert str(errors["numba"]) == str(errors["python"])
+    assert says in str(errors["numba"])
     assert errors["numba"].results.status == "failed"
     assert len(errors["numba"].results.time) > 10  # the rows before the failure are kept
-    assert_same(errors["python"].results, errors["numba"].results)
-
-
-def test_non_finite_value_is_reported_like_the_python_backend():
-    d = _blows_up_at_2ms({"method": "rk4", "step": 1e-4, "t_end": 0.01})
-    errors = {}
-    for backend in ("python", "numba"):
-        with pytest.raises(SimulationError) as info:
-            blocksim.run(d, backend=backend)
-        errors[backend] = info.value
-    assert str(errors["numba"]) == str(errors["python"])
-    assert "'div'" in str(errors["numba"]) and "div.y" in str(errors["numba"])
-    assert errors["numba"].results.status == "failed"
     assert_same(errors["python"].results, errors["numba"].results)
 
 
