@@ -18,17 +18,14 @@ What makes the loop close to a hand-written one (each measured, docs/benchmarks.
 - every view (a block's y, u, x, z, a group's rows, a record's arrays) is made by
   ``fixed_view``, whose shape is a compile-time constant (a slice's or ``reshape``'s is
   computed at run time, so the kernels' loops over it were not unrolled);
-- the logged signals are copied with constant indices (no run-time index into the
-  signal vector, which would force it to memory);
 - the log rows are written straight into the recorder's buffer when it has room.
 
 What is data and what is code:
 - code (part of the cache key): the plan's structure (execution order, which kernels,
-  slice positions, widths, which blocks are discrete/constant, the logged signals), the
-  solver method, the source files of every kernel and helper it calls, numba's and
-  Python's versions;
+  slice positions, widths, which blocks are discrete/constant), the solver method, the
+  source files of every kernel and helper it calls, numba's and Python's versions;
 - data (passed in, never recompiles): every parameter record, the step ``h``, periods and
-  offsets in ticks, ``t_end``, the log interval, initial states.
+  offsets in ticks, ``t_end``, the log interval and the logged signals, initial states.
 
 The generated module is written to ``$BLOCKSIM_CACHE_DIR`` (default
 ``~/.cache/blocksim/numba``) under a name that is the hash of everything that is code, so
@@ -61,7 +58,7 @@ from ..plan import BlockPlan, Plan
 from ..solvers import TABLEAUX
 
 #: bump when the generated code changes shape (it is part of the cache key)
-CODEGEN_VERSION = 11
+CODEGEN_VERSION = 12
 
 #: generated run functions compiled / loaded from the disk cache in this process
 COMPILE_COUNT = 0
@@ -711,19 +708,13 @@ class _Gen:
             out += [f"for m in range({nx}):", "    bad |= xs[m] - xs[m] != 0.0"]
         return out
 
-    #: up to this many logged signals are copied with constant indices (else a loop)
-    LOG_CONST_MAX = 64
-
     def log_lines(self) -> list[str]:
         """Copy of the logged signals into log row ``row``.
 
-        With constant indices (the logged signals are code) the signal vector is never
-        indexed by a run-time value, so LLVM can keep it in registers.
+        The logged signals are data (``log_idx``): logging others does not recompile.
+        Constant indices were measured no faster (W1, W2), docs/benchmarks.md.
         """
-        idx = [int(i) for i in self.plan.log_idx]
-        if len(idx) > self.LOG_CONST_MAX:
-            return ["for c in range(log_idx.shape[0]):", "    logd[row, c] = sig[log_idx[c]]"]
-        return [f"logd[row, {c}] = sig[{i}]" for c, i in enumerate(idx)]
+        return ["for c in range(log_idx.shape[0]):", "    logd[row, c] = sig[log_idx[c]]"]
 
     # --- the module ---------------------------------------------------------------------
     def stage_size(self) -> int:
@@ -891,7 +882,7 @@ def _fingerprint(plan: Plan, method: str) -> tuple:
                        bp.offset, bp.x, bp.z, bp.y, tuple(bp.in_idx.tolist()),
                        bp.has_output, bp.has_derivative, bp.has_update, spec, lens))
     return (method, tuple(blocks), tuple(plan.order), tuple(plan.minor), tuple(plan.derivs),
-            tuple(plan.updates), plan.n_sig, plan.x0.size, tuple(plan.log_idx.tolist()))
+            tuple(plan.updates), plan.n_sig, plan.x0.size)
 
 
 def generate(plan: Plan, method: str) -> Generated:

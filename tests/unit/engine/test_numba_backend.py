@@ -85,6 +85,18 @@ def test_a_parameter_change_does_not_recompile():
     assert len(longer.time) == 2 * len(base.time) - 1
 
 
+def test_logging_other_signals_does_not_recompile():
+    base = blocksim.run(rl_loop(), backend="numba")
+    count = _loops()
+    d = rl_loop()
+    d["log"] = {"signals": ["err.y", "plant.y"], "interval": 2 * 62.5e-6}
+    other = blocksim.run(d, backend="numba")
+    assert _loops() == count
+    assert other.columns == ["err.y", "plant.y"]
+    np.testing.assert_array_equal(other["plant.y"], base["plant.y"][::2])
+    assert_same(other, blocksim.run(d, backend="python"))
+
+
 def test_repeated_runs_reuse_plan_and_loop_and_start_from_the_initial_state():
     checked = blocksim.load(rl_loop())
     first = blocksim.run(checked, backend="numba")
