@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import datetime
 import functools
+import os
 import platform
 import time
 from collections.abc import Callable
@@ -73,19 +74,37 @@ def _metadata(checked: checks.Checked, p: plan.Plan, backend: str) -> dict[str, 
     }
 
 
+BACKENDS = ("auto", "python", "numba")
+
+
+def default_backend() -> str:
+    """``$BLOCKSIM_BACKEND`` if set (e.g. ``python`` to debug), else ``auto``."""
+    value = os.environ.get("BLOCKSIM_BACKEND", "auto")
+    if value not in BACKENDS:
+        raise BlocksimError(f"BLOCKSIM_BACKEND={value!r} is not a backend; use one of "
+                            f"{', '.join(BACKENDS)}")
+    return value
+
+
 def run(source: Source | checks.Checked, t_end: float | None = None,
         overrides: dict[str, Any] | None = None, solver: dict[str, Any] | None = None,
-        backend: str = "python", progress: Callable[[float, float], None] | None = None
+        backend: str | None = None, progress: Callable[[float, float], None] | None = None
         ) -> Results:
     """Simulate a diagram and return its logged signals.
+
+    ``backend``: ``auto`` (default, or ``$BLOCKSIM_BACKEND``) compiles the diagram with
+    numba when every block's kernels compile (cached on disk; the first run of a diagram
+    structure takes seconds to compile), else runs the python interpreter, saying which
+    block prevented it; ``numba`` insists; ``python`` is the reference interpreter.
 
     Raises :class:`SimulationError` when the run stops part-way (a block raised, a value
     became non-finite, Ctrl-C); its ``results`` attribute holds everything logged up to
     that time.
     """
     checked = load(source, overrides, solver)
-    if backend not in ("python", "numba", "auto"):
-        raise BlocksimError(f"unknown backend '{backend}' (available: auto, python, numba)")
+    backend = backend or default_backend()
+    if backend not in BACKENDS:
+        raise BlocksimError(f"unknown backend '{backend}' (available: {', '.join(BACKENDS)})")
     p = plan.plan_for(checked, t_end)
     s = checked.model.solver
     compiled, note = None, ""

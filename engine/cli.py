@@ -118,6 +118,7 @@ def _streaming_budget(checked, out: Path, args: argparse.Namespace) -> float | N
     Streams when asked (``--memory-budget``) and, on its own, when the whole log would
     exceed the default budget; says why, or what to change when it cannot stream.
     """
+    from .api import default_backend
     from .plan import plan_for
     from .streaming import DEFAULT_MEMORY_BUDGET_MB, STREAM_FORMATS, log_bytes
 
@@ -131,15 +132,15 @@ def _streaming_budget(checked, out: Path, args: argparse.Namespace) -> float | N
         problem.append(f"write {' or '.join(STREAM_FORMATS)} (-o), not {out.suffix}")
     if not checked.model.solver.fixed_step:
         problem.append("use a fixed-step solver (euler, heun, rk4)")
-    if args.backend == "python":
-        problem.append("drop --backend python")
+    if (args.backend or default_backend()) == "python":
+        problem.append("run on the numba backend (--backend auto or numba)")
     if problem:
         raise BlocksimError(
-            f"the log of this run would take {size_mb:.0f} MB, more than the memory budget "
-            f"({DEFAULT_MEMORY_BUDGET_MB:.0f} MB). To stream it to the file in chunks, "
+            f"the log of this run would take {size_mb:.4g} MB, more than the memory budget "
+            f"({DEFAULT_MEMORY_BUDGET_MB:.4g} MB). To stream it to the file in chunks, "
             f"{'; '.join(problem)}. Or log less (log: interval, signals), or raise the "
             "budget with --memory-budget MB.")
-    print(f"blocksim: the log would take {size_mb:.0f} MB (> {DEFAULT_MEMORY_BUDGET_MB:.0f} MB):"
+    print(f"blocksim: the log would take {size_mb:.4g} MB (> {DEFAULT_MEMORY_BUDGET_MB:.4g} MB):"
           f" streaming it to {out} in chunks (--memory-budget MB sets the budget)",
           file=sys.stderr)
     return DEFAULT_MEMORY_BUDGET_MB
@@ -281,9 +282,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--t-end", type=float, help="end time (s)")
     p.add_argument("--solver", help="euler|heun|rk4 or RK45|LSODA|BDF|...")
     p.add_argument("--step", type=float, help="base step (s) for fixed-step solvers")
-    p.add_argument("--backend", default="auto", choices=("auto", "python", "numba"),
-                   help="auto (default: numba when every block compiles, else python, "
-                   "saying which block prevented it), python (reference) or numba")
+    p.add_argument("--backend", choices=("auto", "python", "numba"),
+                   help="auto (default, or $BLOCKSIM_BACKEND: numba when every block "
+                   "compiles, else python, saying which block prevented it), python "
+                   "(reference) or numba")
     p.add_argument("--plot", help="also draw the diagram's first `plot:` figure (or the "
                    "first signals) to this file")
     p.add_argument("--memory-budget", type=float, metavar="MB",

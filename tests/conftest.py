@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import textwrap
 from pathlib import Path
 
@@ -11,6 +12,10 @@ from blocksim import cli
 from blocksim.yamlio import load_yaml
 
 DIAGRAMS = Path(__file__).parents[1] / "diagrams"
+
+# The suite runs hundreds of short diagrams: on the reference interpreter unless a test
+# asks for a backend (the default, auto, would compile each new structure for seconds).
+os.environ.setdefault("BLOCKSIM_BACKEND", "python")
 
 
 def shipped_diagrams() -> list[Path]:

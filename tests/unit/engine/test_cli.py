@@ -117,7 +117,8 @@ def tiny_default_budget(monkeypatch):
 @pytest.mark.usefixtures("tiny_default_budget")
 def test_a_log_larger_than_the_default_budget_streams_on_its_own(tmp_path, run_cli):
     out = tmp_path / "mr.csv"
-    code, stdout, err = run_cli("run", EXAMPLES / "multi_rate.yaml", "-o", out, "--no-progress")
+    code, stdout, err = run_cli("run", EXAMPLES / "multi_rate.yaml", "-o", out, "--no-progress",
+                                "--backend", "auto")
     assert code == 0, err
     assert "streaming it to" in err and "streamed in" in stdout
     ref = read(out)
@@ -126,9 +127,9 @@ def test_a_log_larger_than_the_default_budget_streams_on_its_own(tmp_path, run_c
 
 @pytest.mark.usefixtures("tiny_default_budget")
 @pytest.mark.parametrize("extra,advice", [
-    (["-o", "mr.npz"], "write .csv or .parquet"),
-    (["-o", "mr.csv", "--backend", "python"], "drop --backend python"),
-    (["-o", "mr.csv", "--solver", "RK45"], "fixed-step solver"),
+    (["-o", "mr.npz", "--backend", "auto"], "write .csv or .parquet"),
+    (["-o", "mr.csv", "--backend", "python"], "run on the numba backend"),
+    (["-o", "mr.csv", "--solver", "RK45", "--backend", "auto"], "fixed-step solver"),
 ])
 def test_a_log_too_large_to_hold_that_cannot_stream_says_what_to_do(tmp_path, run_cli,
                                                                     monkeypatch, extra, advice):

@@ -85,6 +85,16 @@ def test_a_parameter_change_does_not_recompile():
     assert len(longer.time) == 2 * len(base.time) - 1
 
 
+def test_the_default_backend_is_auto_unless_the_environment_says_otherwise(monkeypatch):
+    monkeypatch.delenv("BLOCKSIM_BACKEND", raising=False)
+    assert blocksim.run(rl_loop()).metadata["backend"] == "numba"
+    monkeypatch.setenv("BLOCKSIM_BACKEND", "python")
+    assert blocksim.run(rl_loop()).metadata["backend"] == "python"
+    monkeypatch.setenv("BLOCKSIM_BACKEND", "fast")
+    with pytest.raises(blocksim.BlocksimError, match="BLOCKSIM_BACKEND='fast'"):
+        blocksim.run(rl_loop())
+
+
 def test_logging_other_signals_does_not_recompile():
     base = blocksim.run(rl_loop(), backend="numba")
     count = _loops()
