@@ -18,7 +18,13 @@ from typing import Any
 
 import numpy as np
 
-from .backends.numba_backend import Sink, prepare, run_fixed_numba
+from .backends.numba_backend import (
+    CompileFailed,
+    NotCompilable,
+    Sink,
+    prepare,
+    run_fixed_numba,
+)
 from .errors import BlocksimError, SimulationError
 from .plan import Plan
 
@@ -119,7 +125,11 @@ def run_to_file(source: Any, path: str | Path, t_end: float | None = None,
     if not s.fixed_step:
         raise BlocksimError("streaming to a file needs a fixed-step solver (euler, heun, rk4)")
     p = plan_for(checked, t_end)
-    c = prepare(p, s.method)
+    try:
+        c = prepare(p, s.method)
+    except (NotCompilable, CompileFailed) as exc:
+        raise BlocksimError(f"streaming runs on the numba backend, which cannot take this "
+                            f"diagram: {exc}") from None
     meta = api._metadata(checked, p, "numba")
     meta["compile_s"] = c.t_compile
     path.parent.mkdir(parents=True, exist_ok=True)

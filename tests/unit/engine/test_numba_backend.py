@@ -226,6 +226,16 @@ def test_auto_falls_back_to_python_naming_the_block():
         blocksim.run(d, backend="numba")
 
 
+@pytest.mark.usefixtures("not_compilable_block")
+def test_streaming_a_diagram_the_compiled_backend_cannot_take_says_so(tmp_path):
+    d = rl_loop()
+    d["blocks"]["odd"] = {"type": "tests.not_compilable"}
+    d["connections"].append("plant.y -> odd.u")
+    with pytest.raises(blocksim.BlocksimError, match="streaming runs on the numba .*'odd'"):
+        run_to_file(d, tmp_path / "out.csv")
+    assert not list(tmp_path.iterdir())
+
+
 def test_progress_is_reported_from_the_compiled_loop():
     seen = []
     blocksim.run(rl_loop(t_end=0.05), backend="numba", progress=lambda t, t_end: seen.append(t))
