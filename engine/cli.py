@@ -123,6 +123,9 @@ def _streaming_budget(checked, out: Path, args: argparse.Namespace) -> float | N
     from .streaming import DEFAULT_MEMORY_BUDGET_MB, STREAM_FORMATS, log_bytes
 
     if args.memory_budget is not None:
+        if not args.memory_budget > 0:
+            raise BlocksimError(f"--memory-budget takes a positive number of MB, got "
+                                f"{args.memory_budget:g}")
         return args.memory_budget
     size_mb = log_bytes(plan_for(checked)) / 2**20
     if size_mb <= DEFAULT_MEMORY_BUDGET_MB:

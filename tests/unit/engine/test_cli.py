@@ -106,6 +106,11 @@ def test_run_streams_under_a_memory_budget(tmp_path, run_cli):
     np.testing.assert_array_equal(streamed.data, direct.data)
 
 
+def test_a_memory_budget_must_be_positive(tmp_path, run_cli):
+    code, _, err = run_cli("run", MSD, "-o", tmp_path / "m.csv", "--memory-budget", "0")
+    assert code == 2 and "positive number of MB" in err
+
+
 @pytest.fixture
 def tiny_default_budget(monkeypatch):
     """A default memory budget of 0.05 MB: multi_rate's 6401 rows × 5 columns exceed it."""
