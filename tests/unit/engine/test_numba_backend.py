@@ -226,6 +226,22 @@ def test_auto_falls_back_to_python_naming_the_block():
         blocksim.run(d, backend="numba")
 
 
+def test_an_interrupted_streamed_run_keeps_its_rows_and_says_so(tmp_path):
+    out = tmp_path / "run.csv"
+
+    def ctrl_c_at_5ms(t: float, t_end: float) -> None:
+        if t >= 5e-3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_to_file(rl_loop(), out, memory_budget=1024, progress=ctrl_c_at_5ms)
+    back = read(out)
+    assert back.status == "interrupted" and back.metadata["rows"] == len(back.time)
+    assert 0 < len(back.time) < 161 and back.time[-1] >= 5e-3 - 62.5e-6
+    ref = blocksim.run(rl_loop(), backend="numba")
+    np.testing.assert_array_equal(back.data, ref.data[: len(back.time)])
+
+
 @pytest.mark.usefixtures("not_compilable_block")
 def test_streaming_a_diagram_the_compiled_backend_cannot_take_says_so(tmp_path):
     d = rl_loop()
