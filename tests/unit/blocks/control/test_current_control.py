@@ -142,12 +142,40 @@ def test_q_step_reaches_63_percent_in_one_over_alpha_without_steady_state_error(
 
 def test_q_step_with_one_period_delay():
     """With the one-period computational delay the response is still first-order-like;
-    measured 63 % at 0.596 ms (the delayed active damping makes it faster, −11 %)."""
+    63 % at 0.596 ms (−10.6 %), as the exact sampled-data loop predicts (test below)."""
     ts, i, _ = simulate(make(delay_periods=1), lambda t: (0.0, 10.0), 8e-3)
     t63 = t_63(ts, i[:, 1], 10.0)
     assert abs(t63 * ALPHA - 1.0) < 0.15, t63
     assert abs(i[-1, 1] - 10.0) < 1e-3
     assert np.max(i[:, 1]) < 10.05
+
+
+@pytest.mark.parametrize("delay", [0, 1])
+def test_step_response_equals_the_exact_sampled_data_loop(delay):
+    """At standstill the loop is linear and sampled: with the exact ZOH discretisation of
+    L_q·di/dt = v − R_s·i (φ = e^(−R_s·T_s/L_q), γ = (1 − φ)/R_s), the controller law of
+    the docstring (k_p·e + I − R_a·i; I += T_s·k_i·e; output delayed by d periods) gives
+    i[k] by a scalar recursion. The block in the loop must follow it: this is also why 63 %
+    comes 4.6 % (d = 0) and 10.6 % (d = 1) before 1/α: a property of the sampled IMC
+    design at α·T_s = 0.094, not of the simulation."""
+    blk = make(delay_periods=delay)
+    p = blk.record()
+    ts, i, _ = simulate(blk, lambda t: (0.0, 10.0), 4e-3)
+    phi = math.exp(-R_S * p.Ts / L_Q)
+    gamma = (1.0 - phi) / R_S
+    kp, Ra, ki = ALPHA * L_Q, ALPHA * L_Q - R_S, ALPHA**2 * L_Q
+    i_q, integ, pending = 0.0, 0.0, [0.0] * delay
+    exact = []
+    for _ in range(len(ts)):
+        exact.append(i_q)
+        e = 10.0 - i_q
+        v = kp * e + integ - Ra * i_q
+        integ += p.Ts * ki * e
+        pending.append(v)
+        i_q = phi * i_q + gamma * pending.pop(0)
+    np.testing.assert_allclose(i[:, 1], exact, rtol=1e-9, atol=1e-9)
+    t63 = t_63(ts, np.asarray(exact), 10.0)
+    assert t63 * ALPHA == pytest.approx(0.954 if delay == 0 else 0.894, abs=0.01)
 
 
 @pytest.mark.parametrize("delay", [0, 1])
