@@ -24,6 +24,11 @@ class Recorder:
         np.take(sig, self.idx, out=self.data[self.count])
         self.count += 1
 
+    def reserve(self, n: int) -> None:
+        """Room for ``n`` more rows after ``count`` (the buffers double as needed)."""
+        while self.count + n > len(self.time):
+            self._grow()
+
     def _grow(self) -> None:
         self.time = np.concatenate([self.time, np.zeros_like(self.time)])
         self.data = np.concatenate([self.data, np.zeros_like(self.data)])

@@ -1200,8 +1200,7 @@ class CompiledInterpreter:
     def log_states(self, ks: list[int], states: np.ndarray, rec: Any) -> None:
         """Compute and log the rows of a segment in one compiled call."""
         n = len(ks)
-        while rec.count + n > len(rec.time):
-            rec._grow()
+        rec.reserve(n)
         a = rec.count
         c = self.c
         bad = c.module.log_pass(*c._log_args(np.asarray(ks, dtype=np.int64),
@@ -1257,8 +1256,7 @@ class RecorderSink(Sink):
     def write(self, t: np.ndarray, d: np.ndarray) -> None:
         rec = self.rec
         n = t.shape[0]
-        while rec.count + n > len(rec.time):
-            rec._grow()
+        rec.reserve(n)
         rec.time[rec.count:rec.count + n] = t
         rec.data[rec.count:rec.count + n] = d
         rec.count += n
