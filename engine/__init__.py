@@ -34,5 +34,6 @@ def __getattr__(name: str):  # lazy: importing a block library must not import t
     if name in ("load", "run"):
         from . import api
 
-        return getattr(api, name)
+        globals()[name] = value = getattr(api, name)  # later lookups skip this hook
+        return value
     raise AttributeError(name)

@@ -112,7 +112,11 @@ def run(source: Source | checks.Checked, t_end: float | None = None,
         from .backends import numba_backend
 
         compiled, note = numba_backend.select(p, s.method, s.fixed_step, backend)
-    it = Interpreter(p) if compiled is None else compiled.interpreter()
+    it: Any = None  # the interpreter interface, for the python loop and for scipy
+    if compiled is None:
+        it = Interpreter(p)
+    elif not s.fixed_step:
+        it = compiled.interpreter()  # scipy's right-hand side calls the compiled pieces
     rec = Recorder(p)
     meta = _metadata(checked, p, "python" if compiled is None else "numba")
     if note:

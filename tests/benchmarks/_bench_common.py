@@ -60,16 +60,22 @@ def w2_diagram(n: int, t_end: float = 1.0) -> dict[str, Any]:
             "log": {"interval": 1e-3, "signals": ["int.y"]}}
 
 
-def timed(fn: Callable[[], Any], runs: int = 5, warmup: int = 1) -> dict[str, float]:
-    """Median, min and max wall time of ``runs`` calls after ``warmup`` calls."""
+def timed(fn: Callable[[], Any], runs: int = 5, warmup: int = 1,
+          min_time: float = 0.5) -> dict[str, float]:
+    """Median, min and max wall time of at least ``runs`` calls after ``warmup`` calls.
+
+    Sub-millisecond calls are repeated until ``min_time`` seconds have passed, so that
+    their median does not hang on a handful of samples of a noisy machine.
+    """
     for _ in range(warmup):
         fn()
-    ts = []
-    for _ in range(runs):
+    ts: list[float] = []
+    start = time.perf_counter()
+    while len(ts) < runs or time.perf_counter() - start < min_time:
         t0 = time.perf_counter()
         fn()
         ts.append(time.perf_counter() - t0)
-    return {"median": statistics.median(ts), "min": min(ts), "max": max(ts), "runs": runs}
+    return {"median": statistics.median(ts), "min": min(ts), "max": max(ts), "runs": len(ts)}
 
 
 def spread(t: dict[str, float]) -> str:

@@ -105,8 +105,8 @@ def main() -> None:
         rows.append(measure("MSD, 10 s", MSD, 10.0, method,
                             (msd_rhs, np.array([0.0, msd["x0"]]),
                              (-msd["k"] / msd["m"], -msd["c"] / msd["m"])), args.runs))
-    print(f"variable step, rtol {RTOL:g}, atol {ATOL:g}; median of {args.runs} runs (python 3) "
-          "after a warm-up; ms per run")
+    print(f"variable step, rtol {RTOL:g}, atol {ATOL:g}; median of ≥ {args.runs} runs "
+          "(≥ 0.5 s of them) after a warm-up; ms per run")
     print(table(rows, ["workload", "method", "nfev", "python ms", "numba ms", "scipy+hand rhs ms",
                        "python/numba", "numba/hand", "blocks µs/eval", "in blocks"]))
 

@@ -105,8 +105,8 @@ def main() -> None:
         ["hand-written numba", f"{hm * 1e3:.3f}", spread(t_hand), "1.00", ""],
     ]
     print(f"W1 PI current loop: rk4 at 62.5 µs, 1 s simulated ({n_steps} steps), every "
-          f"step logged; median of {args.runs} runs after a warm-up (python: {tp} s run, "
-          "scaled); spread = min/max vs median")
+          f"step logged; median of ≥ {args.runs} runs (≥ 0.5 s of them) after a warm-up "
+          f"(python: {tp} s run, scaled); spread = min/max vs median")
     print("run = blocksim.run() wall incl. plan building; loop = compiled loop only")
     print(table(rows, ["way", "ms per s simulated", "spread", "ratio to hand", "compile s"]))
     print(f"identical logs: blocksim numba == hand-written loop (bitwise), "

@@ -95,8 +95,8 @@ def main() -> None:
     args = ap.parse_args()
     os.environ.setdefault("BLOCKSIM_CACHE_DIR", tempfile.mkdtemp(prefix="bs_bench_"))
     rows = [measure(n, args.runs, args.python_t) for n in args.n]
-    print(f"W2 chain, Euler h = 1e-4 s, 1 s simulated (10 000 steps), median of {args.runs} "
-          "runs after a warm-up; (spread = min/max vs median)")
+    print(f"W2 chain, Euler h = 1e-4 s, 1 s simulated (10 000 steps), median of ≥ {args.runs} "
+          "runs (≥ 0.5 s of them) after a warm-up; (spread = min/max vs median)")
     print("numba = blocksim.run() wall incl. plan building; loop = compiled loop only")
     print(table(rows, ["N", "blocks", "compile s", "numba ms/s_sim", "loop ms",
                        "hand ms/s_sim", "ratio", "loop ratio", "loop µs/blk/step",

@@ -109,7 +109,8 @@ def main() -> None:
     ]
     print(f"W3 thesis case 1: {n_blocks} blocks, rk4 at {h * 1e6:g} µs ({steps:.0f} steps per "
           f"simulated s); numba and hand {args.t} s, python {args.python_t} s simulated; "
-          f"median of {args.runs} (python 3) runs after a warm-up; spread = min/max vs median")
+          f"median of ≥ {args.runs} runs (≥ 0.5 s of them) after a warm-up; spread = min/max "
+          "vs median")
     print("run = blocksim.run() wall incl. plan building; loop = compiled loop only; hand "
           "compile s = after the engine's run (kernels it compiled separately are reused)")
     print(table(rows, ["way", "ms per s simulated", "spread", "ratio to hand", "x real time",
