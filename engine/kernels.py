@@ -53,10 +53,16 @@ def interp2(ax0: np.ndarray, ax1: np.ndarray, table: np.ndarray, v0: float, v1: 
     """Bilinear interpolation of ``table[i0, i1]`` at (v0, v1), clamped to the grid."""
     c0 = min(max(v0, ax0[0]), ax0[ax0.shape[0] - 1])
     c1 = min(max(v1, ax1[0]), ax1[ax1.shape[0] - 1])
-    i = find_interval(ax0, c0)
-    j = find_interval(ax1, c1)
-    w0 = (c0 - ax0[i]) / (ax0[i + 1] - ax0[i])
-    w1 = (c1 - ax1[j]) / (ax1[j + 1] - ax1[j])
+    return interp2_extrap(ax0, ax1, table, c0, c1)
+
+
+def interp2_extrap(ax0: np.ndarray, ax1: np.ndarray, table: np.ndarray, v0: float,
+                   v1: float) -> float:
+    """Bilinear interpolation of ``table[i, j]``; the edge cells extend linearly outside."""
+    i = find_interval(ax0, v0)
+    j = find_interval(ax1, v1)
+    w0 = (v0 - ax0[i]) / (ax0[i + 1] - ax0[i])
+    w1 = (v1 - ax1[j]) / (ax1[j + 1] - ax1[j])
     a = table[i, j] + w1 * (table[i, j + 1] - table[i, j])
     b = table[i + 1, j] + w1 * (table[i + 1, j + 1] - table[i + 1, j])
     return a + w0 * (b - a)

@@ -78,7 +78,7 @@ from blocksim.blocks.thermal.losses import (
     iron_loss_scale,
     resistance_at,
 )
-from blocksim.kernels import find_interval, interp2
+from blocksim.kernels import interp2, interp2_extrap
 
 TWO_PI = 2.0 * math.pi
 
@@ -101,17 +101,6 @@ OUTPUTS = (
 # --------------------------------------------------------------------------------------
 # shared kernel helpers (module level, numba-compatible, no allocation)
 # --------------------------------------------------------------------------------------
-def interp2_extrap(ax0, ax1, table, v0, v1):
-    """Bilinear interpolation of ``table[i, j]``; the edge cells extend linearly outside."""
-    i = find_interval(ax0, v0)
-    j = find_interval(ax1, v1)
-    w0 = (v0 - ax0[i]) / (ax0[i + 1] - ax0[i])
-    w1 = (v1 - ax1[j]) / (ax1[j + 1] - ax1[j])
-    a = table[i, j] + w1 * (table[i, j + 1] - table[i, j])
-    b = table[i + 1, j] + w1 * (table[i + 1, j + 1] - table[i + 1, j])
-    return a + w0 * (b - a)
-
-
 def stator_resistance(u, p):
     """R_s, or R_s(T_wind) when the winding-temperature input is enabled (u[3])."""
     if p.use_T_wind > 0.5:
