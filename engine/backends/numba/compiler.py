@@ -35,7 +35,7 @@ from .cache import DiskCache
 from .intrinsics import make_view
 from .jit import Jit
 from .program import Program, RecordError, program
-from .units import UnitSpec, compile_unit
+from .units import UnitSpec, compile_unit, link_all
 
 
 class NotCompilable(Exception):
@@ -211,7 +211,9 @@ class Compiler:
             raise NotCompilable(exc.block, exc.type_name, "record", exc.reason) from None
         keys = [self.unit_key(u) + self._target_key() for u in prog.units]
         table = codegen.table_mode(prog)  # large: every unit called through its address
-        linked = [u.linked and not table for u in prog.units]
+        every = not table and not variable and link_all(prog.sites(), prog.units,
+                                                          plan.n_steps)
+        linked = [(u.linked or every) and not table for u in prog.units]
         slots: dict[int, int] = {}
         for i, is_linked in enumerate(linked):
             if not is_linked:

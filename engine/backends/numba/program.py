@@ -102,6 +102,14 @@ class Program:
     def _fixed_lists(self) -> list[list[Call]]:
         return [self.major, *self.stage, *self.group_derivs, self.updates]
 
+    def sites(self) -> dict[int, int]:
+        """Call sites per unit index in the generated code (a run counts once)."""
+        out: dict[int, int] = {}
+        for calls in (self.major, self.stage, self.derivs, self.updates):
+            for c in calls:
+                out[c.unit] = out.get(c.unit, 0) + 1
+        return out
+
     def n_calls(self) -> int:
         """Call sites in the generated code (a run counts once)."""
         return sum(len(c) for c in self._fixed_lists())

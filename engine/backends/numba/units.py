@@ -39,6 +39,15 @@ UNIT_VERSION = 3
 #: linked into the loop and inlined by LLVM; larger ones are called through their address
 LINK_MAX = 700
 
+#: a fixed-step run of at least this many base steps links every unit into its loop
+#: (unless the loop is in table mode or its call sites would inline more than
+#: LINK_ALL_BYTES): once per diagram LLVM optimises the whole loop (thesis case 1: about
+#: +30 % compile time), and every step then runs 20-25 % faster (docs/benchmarks.md)
+LINK_ALL_STEPS = 1_000_000
+
+#: bytecode of all call sites linked into one long run's loop at most (bounds LLVM's time)
+LINK_ALL_BYTES = 400_000
+
 
 class Role(enum.Enum):
     """Which kernel of a block a unit runs."""
@@ -106,6 +115,14 @@ def _own_source_hash() -> str:
     for mod in (intrinsics, jit, records, sys.modules[__name__]):
         h.update(Path(mod.__file__ or "").read_bytes())
     return h.hexdigest()
+
+
+def link_all(sites: dict[int, int], specs: list[UnitSpec], steps: int) -> bool:
+    """Link every unit into the loop of a run of ``steps`` base steps? ``sites``: call
+    sites per unit index in the generated code."""
+    if steps < LINK_ALL_STEPS:
+        return False
+    return sum(n * code_size(specs[i].kernel) for i, n in sites.items()) <= LINK_ALL_BYTES
 
 
 def _record_classes(ty: Any) -> str:

@@ -138,6 +138,43 @@ def test_large_diagrams_run_their_calls_from_tables(monkeypatch):
     same(blocksim.run(d, backend="python"), blocksim.run(d, backend="numba"))
 
 
+def test_a_long_run_links_every_unit_and_gives_the_same_results(monkeypatch):
+    """Runs of at least LINK_ALL_STEPS base steps link every unit into the loop (LLVM
+    inlines them all); the results stay bit for bit those of the called units."""
+    from blocksim.backends.numba import compiler, units
+
+    d = {"blocksim": 1,
+         "blocks": {"v": {"type": "sources.ramp", "params": {"slope": 2.0}},
+                    "rho": {"type": "sources.constant", "params": {"value": 1.2}},
+                    "still": {"type": "sources.constant", "params": {"value": 0.0}},
+                    "load": {"type": "vehicle.road_load",
+                             "params": {"m": 1500.0, "C_d": 0.3, "A_f": 2.2}},
+                    "lag": {"type": "linear.first_order", "params": {"tau": 0.05}}},
+         "connections": ["v.y -> load.v", "rho.y -> load.rho",
+                         "still.y -> load.v_wind, load.alpha", "load.F_res -> lag.u"],
+         "solver": {"method": "rk4", "step": 1e-3, "t_end": 0.5},
+         "log": {"interval": 1e-2, "signals": ["load.F_aero", "lag.y"]}}
+    from blocksim import plan
+    from blocksim.backends.numba.program import program
+
+    monkeypatch.setattr(units, "LINK_MAX", 0)  # no unit small enough to be linked alone
+    prog = program(plan.make_plan(blocksim.load(d)))
+    assert not any(u.linked for u in prog.units)
+    chosen = []
+
+    def spy(*args):
+        chosen.append(units.link_all(*args))
+        return chosen[-1]
+
+    monkeypatch.setattr(compiler, "link_all", spy)
+    called = blocksim.run(d, backend="numba")
+    monkeypatch.setattr(units, "LINK_ALL_STEPS", 100)
+    linked = blocksim.run(d, backend="numba")
+    assert chosen == [False, True]
+    same(called, linked)
+    same(blocksim.run(d, backend="python"), linked)
+
+
 # --- failures ---------------------------------------------------------------------------
 def _raising_output(t, x, z, u, p, y):
     if u[0] > 0.5:
