@@ -42,8 +42,8 @@ LINK_MAX = 700
 #: a fixed-step run of at least this many base steps links every unit into its loop
 #: (unless the loop is in table mode or its call sites would inline more than
 #: LINK_ALL_BYTES): once per diagram LLVM optimises the whole loop (thesis case 1: about
-#: +30 % compile time), and every step then runs 20-25 % faster (docs/benchmarks.md)
-LINK_ALL_STEPS = 1_000_000
+#: +30 % compile time), and every step then runs 10-35 % faster (vehicle WLTC runs; docs/benchmarks.md)
+LINK_ALL_STEPS = 100_000
 
 #: bytecode of all call sites linked into one long run's loop at most (bounds LLVM's time)
 LINK_ALL_BYTES = 400_000
