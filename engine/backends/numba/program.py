@@ -105,7 +105,7 @@ class Program:
     def sites(self) -> dict[int, int]:
         """Call sites per unit index in the generated code (a run counts once)."""
         out: dict[int, int] = {}
-        for calls in (self.major, self.stage, self.derivs, self.updates):
+        for calls in self._fixed_lists():
             for c in calls:
                 out[c.unit] = out.get(c.unit, 0) + 1
         return out

@@ -33,7 +33,7 @@ from .jit import INLINE_MAX, Jit, clone, code_size, source_files
 from .records import loader
 
 #: bump when the generated unit code changes shape (part of every unit's key)
-UNIT_VERSION = 3
+UNIT_VERSION = 4
 
 #: units whose kernel (with its helpers) has at most this many bytes of bytecode are
 #: linked into the loop and inlined by LLVM; larger ones are called through their address
@@ -42,7 +42,8 @@ LINK_MAX = 700
 #: a fixed-step run of at least this many base steps links every unit into its loop
 #: (unless the loop is in table mode or its call sites would inline more than
 #: LINK_ALL_BYTES): once per diagram LLVM optimises the whole loop (thesis case 1: about
-#: +30 % compile time), and every step then runs 10-35 % faster (vehicle WLTC runs; docs/benchmarks.md)
+#: +30 % compile time), and every step then runs 10-35 % faster (vehicle WLTC runs;
+#: docs/benchmarks.md)
 LINK_ALL_STEPS = 100_000
 
 #: bytecode of all call sites linked into one long run's loop at most (bounds LLVM's time)
@@ -149,13 +150,26 @@ def signature() -> tuple:
 def compile_unit(spec: UnitSpec, key: str, jit: Jit, view: Any) -> Any:
     """Compile a unit; returns numba's compile result (its library and function name).
 
+    The kernel is compiled on its own for the unit's argument types and marked
+    ``alwaysinline`` in the module the unit links, so LLVM inlines it into the unit (the
+    record's constant shapes reach the kernel's code). Inlining it at numba's level
+    instead gives the same code but copies the kernel's IR, quadratic in its size: 1.3 of
+    the 3.8 s of the largest kernel (``control.torque_to_current``).
     The unit's module is named by its key, so its symbol is unique among the units of
     every process (units from the disk cache are loaded side by side).
     """
     import numba
+    from numba.core import types as nt
 
-    kernel = numba.njit(**jit.options(inline=True))(
+    kernel = numba.njit(**jit.options(inline=False))(
         clone(spec.kernel, jit.helpers(spec.kernel)))
+    arr = nt.Array(nt.float64, 1, "C")
+    ksig = (nt.float64, arr, arr, arr, spec.record) + ((arr,) if spec.role is not Role.UPDATE
+                                                       else ())
+    kernel.compile(ksig)
+    kres = kernel.overloads[ksig]
+    shared = kres.library._get_module_for_linking()
+    shared.get_function(kres.fndesc.llvm_func_name).add_function_attribute("alwaysinline")
     ns: dict[str, Any] = {"__name__": f"blocksim_unit_{key}", "kernel": kernel, "view": view,
                           "load": loader(spec.record, spec.arrays)}
     exec(compile(spec.source(), f"<blocksim unit {spec.label}>", "exec"), ns)
@@ -163,4 +177,3 @@ def compile_unit(spec: UnitSpec, key: str, jit: Jit, view: Any) -> Any:
     sig = signature()
     dispatcher.compile(sig)
     return dispatcher.overloads[sig]
-

@@ -95,6 +95,31 @@ def test_records_with_every_kind_of_field_reach_the_kernel(test_blocks):
     np.testing.assert_array_equal(res["e.y"][-1], [2.5, 7.0, 6.0 + 34.0, 0.5 * big])
 
 
+def test_a_units_kernel_is_inlined_into_it_by_llvm(test_blocks, tmp_path):
+    """The kernel is compiled on its own, once, for the unit's argument types and inlined
+    into the unit (no call left in the unit's code), also with a nested record."""
+    import re
+
+    from blocksim import plan
+    from blocksim.backends.numba.cache import DiskCache
+    from blocksim.backends.numba.compiler import Compiler
+    from blocksim.backends.numba.program import program
+
+    test_blocks("tests.everything", EverythingBlock)
+    d = {"blocksim": 1,
+         "blocks": {"src": {"type": "sources.ramp", "params": {"slope": 1.0}},
+                    "e": {"type": "tests.everything"}},
+         "connections": ["src.y -> e.u"],
+         "solver": {"method": "euler", "step": 0.1, "t_end": 1.0}}
+    prog = program(plan.make_plan(blocksim.load(d)))
+    index = next(i for i, u in enumerate(prog.units) if "_everything_output" in u.label)
+    compiler = Compiler(DiskCache(tmp_path))
+    lib, name = compiler.compile_unit(prog.units[index], "k" * 24)
+    body = re.search(r'define[^\n]*"?' + re.escape(name) + r'"?\(.*?\n}\n', lib.get_llvm_str(),
+                     re.S).group(0)
+    assert "_everything_output" not in "".join(re.findall(r"call [^\n]*", body))
+
+
 # --- semantics ---------------------------------------------------------------------------
 @pytest.mark.parametrize("method", ["rk4", "RK45"])
 def test_a_discrete_block_with_an_offset_outputs_its_initial_state_at_t0(method):
