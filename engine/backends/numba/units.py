@@ -39,6 +39,14 @@ UNIT_VERSION = 4
 #: linked into the loop and inlined by LLVM; larger ones are called through their address
 LINK_MAX = 700
 
+#: kernels larger than this many bytes of bytecode (with their helpers) are inlined into
+#: their unit by LLVM rather than by numba (:func:`compile_unit`). Measured on thesis case
+#: 1's units (CPU s, numba's inlining → LLVM's): control.torque_to_current 4094 B
+#: 2.32 → 1.47, electrical.inverter_average 2534 B 0.39 → 0.27; every kernel below
+#: 2500 B compiled faster inlined by numba (e.g. electrical.pmsm_flux_map 2348 B 0.20 →
+#: 0.32, math.gain 254 B 0.09 → 0.14)
+IR_INLINE_MAX = 2500
+
 #: a fixed-step run of at least this many base steps links every unit into its loop
 #: (unless the loop is in table mode or its call sites would inline more than
 #: LINK_ALL_BYTES): once per diagram LLVM optimises the whole loop (thesis case 1: about
@@ -150,26 +158,29 @@ def signature() -> tuple:
 def compile_unit(spec: UnitSpec, key: str, jit: Jit, view: Any) -> Any:
     """Compile a unit; returns numba's compile result (its library and function name).
 
-    The kernel is compiled on its own for the unit's argument types and marked
-    ``alwaysinline`` in the module the unit links, so LLVM inlines it into the unit (the
-    record's constant shapes reach the kernel's code). Inlining it at numba's level
-    instead gives the same code but copies the kernel's IR, quadratic in its size: 1.3 of
-    the 3.8 s of the largest kernel (``control.torque_to_current``).
-    The unit's module is named by its key, so its symbol is unique among the units of
-    every process (units from the disk cache are loaded side by side).
+    The unit makes the views and loads the record, then calls the kernel, which is
+    inlined into it: by numba (its IR copied into the unit's) for kernels up to
+    :data:`IR_INLINE_MAX` bytes of bytecode; a larger kernel is compiled on its own for
+    the unit's argument types and marked ``alwaysinline`` in the module the unit links,
+    so that LLVM inlines it (the same machine code: numba's copy of a kernel's IR takes
+    time quadratic in its size). The unit's module is named by its key, so its symbol is
+    unique among the units of every process (units from the disk cache are loaded side
+    by side).
     """
     import numba
     from numba.core import types as nt
 
-    kernel = numba.njit(**jit.options(inline=False))(
+    by_llvm = code_size(spec.kernel) > IR_INLINE_MAX
+    kernel = numba.njit(**jit.options(inline=not by_llvm))(
         clone(spec.kernel, jit.helpers(spec.kernel)))
-    arr = nt.Array(nt.float64, 1, "C")
-    ksig = (nt.float64, arr, arr, arr, spec.record) + ((arr,) if spec.role is not Role.UPDATE
-                                                       else ())
-    kernel.compile(ksig)
-    kres = kernel.overloads[ksig]
-    shared = kres.library._get_module_for_linking()
-    shared.get_function(kres.fndesc.llvm_func_name).add_function_attribute("alwaysinline")
+    if by_llvm:
+        arr = nt.Array(nt.float64, 1, "C")
+        ksig = (nt.float64, arr, arr, arr, spec.record) + (
+            (arr,) if spec.role is not Role.UPDATE else ())
+        kernel.compile(ksig)
+        kres = kernel.overloads[ksig]
+        shared = kres.library._get_module_for_linking()
+        shared.get_function(kres.fndesc.llvm_func_name).add_function_attribute("alwaysinline")
     ns: dict[str, Any] = {"__name__": f"blocksim_unit_{key}", "kernel": kernel, "view": view,
                           "load": loader(spec.record, spec.arrays)}
     exec(compile(spec.source(), f"<blocksim unit {spec.label}>", "exec"), ns)

@@ -95,12 +95,15 @@ def test_records_with_every_kind_of_field_reach_the_kernel(test_blocks):
     np.testing.assert_array_equal(res["e.y"][-1], [2.5, 7.0, 6.0 + 34.0, 0.5 * big])
 
 
-def test_a_units_kernel_is_inlined_into_it_by_llvm(test_blocks, tmp_path):
-    """The kernel is compiled on its own, once, for the unit's argument types and inlined
-    into the unit (no call left in the unit's code), also with a nested record."""
+@pytest.mark.parametrize("ir_inline_max", [0, 10_000])
+def test_a_units_kernel_is_inlined_into_it(test_blocks, tmp_path, monkeypatch, ir_inline_max):
+    """By LLVM (the kernel compiled on its own for the unit's argument types) or by numba
+    (its IR copied): no call to the kernel is left in the unit's code (a record with
+    nested and inline arrays)."""
     import re
 
     from blocksim import plan
+    from blocksim.backends.numba import units
     from blocksim.backends.numba.cache import DiskCache
     from blocksim.backends.numba.compiler import Compiler
     from blocksim.backends.numba.program import program
@@ -111,6 +114,7 @@ def test_a_units_kernel_is_inlined_into_it_by_llvm(test_blocks, tmp_path):
                     "e": {"type": "tests.everything"}},
          "connections": ["src.y -> e.u"],
          "solver": {"method": "euler", "step": 0.1, "t_end": 1.0}}
+    monkeypatch.setattr(units, "IR_INLINE_MAX", ir_inline_max)
     prog = program(plan.make_plan(blocksim.load(d)))
     index = next(i for i, u in enumerate(prog.units) if "_everything_output" in u.label)
     compiler = Compiler(DiskCache(tmp_path))
