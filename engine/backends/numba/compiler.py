@@ -161,23 +161,28 @@ class Compiler:
         return lib, name
 
     def units_of(self, prog: Program, needed: list[int]) -> dict[int, CompiledUnit]:
-        """The units ``needed``; those to compile are shared with a helper process when
-        there are enough of them (the two compile at once on a machine with 2 cores)."""
+        """The units ``needed``; when there are enough to compile, a helper process
+        compiles some of them at once (on a machine with 2 cores), each process taking
+        the next unit of one list, largest first (:mod:`.parallel`)."""
         todo = [i for i in needed if self._unit_key(prog, i) not in self._units
                 and not self.disk.has("units", self._unit_key(prog, i))
                 and self.disk.failure(self._unit_key(prog, i)) is None]
-        helper = None
-        if todo:
-            jobs, todo = parallel.split(prog, todo)
-            if jobs:
-                helper = parallel.start(self.disk, [(self._unit_key(prog, i), prog.units[i])
-                                                    for i in jobs])
-                todo = todo if helper is not None else todo + jobs
+        todo, shared = parallel.order(prog, todo)
+        helper = parallel.start(self.disk, [(self._unit_key(prog, i), prog.units[i])
+                                            for i in shared]) if shared else None
+        out: dict[int, CompiledUnit] = {}
+        theirs_allowed = set(shared)
+        theirs: list[str] = []
         try:
-            out = {i: self.unit(prog, i) for i in todo}
+            for i in todo:
+                key = self._unit_key(prog, i)
+                if helper is None or i not in theirs_allowed or helper.claim(key):
+                    out[i] = self.unit(prog, i)
+                else:
+                    theirs.append(key)
         finally:
             if helper is not None:
-                parallel.wait(helper)
+                helper.wait_for(self.disk, theirs)
         out.update({i: self.unit(prog, i) for i in needed if i not in out})
         return out
 

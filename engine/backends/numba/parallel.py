@@ -1,21 +1,29 @@
-"""First compiles on two cores: a helper process compiles some units into the disk cache.
+"""First compiles on two cores: a helper process shares the compiling of units.
 
 Units compile independently, so when a diagram needs several new ones, a helper process
-(``python -m blocksim.backends.numba.helper``) compiles a share of them while this
-process compiles the rest; this process then loads the helper's units from the disk
-cache. The helper costs its start (about 0.6 s: Python, numba, the block libraries), so
-it only takes units when there is enough work for both, and only when a core is idle
-(the machine's load average says so: on a busy machine the two would only take turns).
+(``python -m blocksim.backends.numba.helper``) compiles some of them into the disk cache
+while this process compiles others; this process then loads the helper's units from the
+disk cache. Both go down the same list, largest unit first, and each takes the next unit
+that neither has claimed yet (a claim is a file created exclusively in a folder of this
+compile's own), so the two stay busy until the list is done whatever each unit costs.
+The helper costs its start (about 0.6 s: Python, numba, the block libraries), so it is
+only started when there is enough work for both, and only when a core is idle (the
+machine's load average says so: on a busy machine the two would only take turns).
 ``$BLOCKSIM_COMPILE_HELPER=0`` turns it off, ``=1`` on regardless of the load; if it
-cannot start or fails, this process compiles everything itself.
+cannot start or fails, this process compiles what is missing itself.
 """
 
 from __future__ import annotations
 
 import os
 import pickle
+import shutil
 import subprocess
 import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
 from typing import Any
 
 from .cache import DiskCache
@@ -28,6 +36,10 @@ UNIT_S = 0.08
 UNIT_S_PER_BYTE = 1.5e-4
 #: a helper that has not finished after this many seconds is abandoned
 HELPER_TIMEOUT_S = 600.0
+#: the module the helper process runs
+HELPER_MODULE = f"{__package__}.helper"
+#: seconds between looks for the helper's units in the disk cache
+POLL_S = 0.01
 
 
 def _cost(spec: Any) -> float:
@@ -49,23 +61,14 @@ def enabled() -> bool:
     return load < cores - 1.3
 
 
-def split(prog: Any, todo: list[int]) -> tuple[list[int], list[int]]:
-    """(units for the helper, units for this process); no helper when it does not pay."""
-    if not enabled() or len(todo) < 4:
-        return [], todo
-    importable = [i for i in todo if _importable(prog.units[i])]
+def order(prog: Any, todo: list[int]) -> tuple[list[int], list[int]]:
+    """(units to compile, largest first; those of them the helper may take), the second
+    empty when a helper does not pay."""
     cost = {i: _cost(prog.units[i]) for i in todo}
-    total = sum(cost.values())
-    share = (total - HELPER_START_S) / 2  # what the helper should take
-    if share < 0.5:
-        return [], todo
-    jobs: list[int] = []
-    taken = 0.0
-    for i in sorted(importable, key=cost.__getitem__, reverse=True):
-        if taken + cost[i] <= share + 0.1:
-            jobs.append(i)
-            taken += cost[i]
-    return jobs, [i for i in todo if i not in jobs]
+    ordered = sorted(todo, key=cost.__getitem__, reverse=True)
+    if not enabled() or len(todo) < 4 or (sum(cost.values()) - HELPER_START_S) / 2 < 0.5:
+        return ordered, []
+    return ordered, [i for i in ordered if _importable(prog.units[i])]
 
 
 def _importable(spec: Any) -> bool:
@@ -76,23 +79,62 @@ def _importable(spec: Any) -> bool:
             fn.__qualname__ and getattr(mod, fn.__name__, None) is fn)
 
 
-def start(disk: DiskCache, jobs: list[tuple[str, Any]]) -> subprocess.Popen[bytes] | None:
-    """Start the helper on ``jobs`` ((key, unit spec) pairs); None if it cannot start."""
+class Helper:
+    """A running helper process and the claims folder it shares with this process."""
+
+    def __init__(self, proc: subprocess.Popen[bytes], claims: Path):
+        self.proc = proc
+        self.claims = claims
+
+    def claim(self, key: str) -> bool:
+        """Take the unit ``key`` (False: the helper has it)."""
+        return claim(self.claims, key, default=True)
+
+    def wait_for(self, disk: DiskCache, keys: list[str]) -> None:
+        """Until the helper's units ``keys`` are in the disk cache (or failed), or the
+        helper has ended or run out of time; then the claims are removed (what is still
+        missing, this process compiles)."""
+        deadline = time.monotonic() + HELPER_TIMEOUT_S
+        try:
+            while any(not disk.has("units", k) and disk.failure(k) is None for k in keys):
+                if self.proc.poll() is not None:
+                    break
+                if time.monotonic() > deadline:
+                    self.proc.kill()
+                    break
+                time.sleep(POLL_S)
+        finally:
+            shutil.rmtree(self.claims, ignore_errors=True)
+            threading.Thread(target=self.proc.wait, daemon=True).start()  # reap it
+
+
+def claim(folder: Path, key: str, default: bool) -> bool:
+    """Create ``folder/key`` exclusively: True if this call made it, False if it was
+    there; ``default`` if the folder cannot be written (gone: the compile is over)."""
     try:
-        payload = pickle.dumps((str(disk.folder), list(sys.path), jobs))
-        proc = subprocess.Popen([sys.executable, "-m", f"{__package__}.helper"],
+        os.close(os.open(folder / key, os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+    except FileExistsError:
+        return False
+    except OSError:
+        return default
+    return True
+
+
+def start(disk: DiskCache, jobs: list[tuple[str, Any]]) -> Helper | None:
+    """Start the helper on ``jobs`` ((key, unit spec) pairs, in the order to take them);
+    None if it cannot start."""
+    claims = None
+    try:
+        claims = Path(tempfile.mkdtemp(prefix="blocksim-claims-"))
+        payload = pickle.dumps((str(disk.folder), list(sys.path), str(claims), jobs))
+        proc = subprocess.Popen([sys.executable, "-m", HELPER_MODULE],
                                 stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.DEVNULL)
         assert proc.stdin is not None
         proc.stdin.write(payload)
         proc.stdin.close()
     except Exception:  # no pickling, no process: compile here
+        if claims is not None:
+            shutil.rmtree(claims, ignore_errors=True)
         return None
-    return proc
-
-
-def wait(proc: subprocess.Popen[bytes]) -> None:
-    try:
-        proc.wait(timeout=HELPER_TIMEOUT_S)
-    except subprocess.TimeoutExpired:
-        proc.kill()
+    return Helper(proc, claims)

@@ -1,0 +1,84 @@
+"""First compiles shared with a helper process: each takes the next unclaimed unit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import blocksim
+from blocksim import plan
+from blocksim.backends.numba import parallel
+from blocksim.backends.numba.cache import DiskCache
+from blocksim.backends.numba.compiler import Compiler
+from blocksim.solvers import TABLEAUX
+
+#: six block types: six units to compile in an empty cache
+DIAGRAM = {"blocksim": 1,
+           "blocks": {"src": {"type": "sources.ramp", "params": {"slope": 1.0}},
+                      "k": {"type": "math.gain", "params": {"k": 3.0}},
+                      "lag": {"type": "linear.first_order", "params": {"tau": 0.1}},
+                      "sq": {"type": "math.product", "params": {"ops": "**"}},
+                      "sat": {"type": "math.saturation", "params": {"lower": 0.0,
+                                                                    "upper": 2.0}},
+                      "add": {"type": "math.sum", "params": {"signs": "+-"}}},
+           "connections": ["src.y -> k.u", "k.y -> lag.u", "lag.y -> sq.u1, sq.u2",
+                           "sq.y -> sat.u", "sat.y -> add.u1", "src.y -> add.u2"],
+           "solver": {"method": "rk4", "step": 1e-3, "t_end": 0.1}}
+
+
+@pytest.fixture
+def always_helper(monkeypatch):
+    """A helper for any number of units (the cost estimate made to say it pays)."""
+    monkeypatch.setenv("BLOCKSIM_COMPILE_HELPER", "1")
+    monkeypatch.setattr(parallel, "HELPER_START_S", 0.0)
+    monkeypatch.setattr(parallel, "UNIT_S", 1.0)
+
+
+def _compile(tmp_path):
+    p = plan.make_plan(blocksim.load(DIAGRAM))
+    compiler = Compiler(DiskCache(tmp_path))
+    compiler.loop(p, TABLEAUX["rk4"])
+    return compiler, p
+
+
+def test_the_helper_and_this_process_share_the_units(tmp_path, always_helper):
+    """Every unit is compiled once, by one of the two: those of the helper are loaded
+    from the disk cache; no claims are left behind."""
+    compiler, p = _compile(tmp_path)
+    stats = compiler.stats
+    n = len({k for k in (tmp_path / "units").iterdir()})
+    assert n == stats.units_compiled + stats.units_loaded
+    assert stats.units_loaded >= 1  # the helper's
+    assert stats.units_compiled >= 1  # this process took the largest first
+    ref = blocksim.run(DIAGRAM, backend="python")
+    res = blocksim.run(DIAGRAM, backend="numba")
+    np.testing.assert_array_equal(ref.data, res.data)
+
+
+def test_units_the_helper_claimed_but_did_not_compile_are_compiled_here(
+        tmp_path, always_helper, monkeypatch):
+    """A helper that dies after claiming units (here: a program that reads the jobs and
+    exits with an error) leaves them to this process, which waits only until the helper
+    has ended."""
+    monkeypatch.setattr(parallel, "HELPER_MODULE", "json.tool")
+    taken = []
+
+    def claimed_by_the_helper(self, key):
+        taken.append(key)
+        return len(taken) % 2 == 1  # every other unit "taken by the helper"
+
+    monkeypatch.setattr(parallel.Helper, "claim", claimed_by_the_helper)
+    compiler, p = _compile(tmp_path)
+    assert len(taken) >= 4
+    assert compiler.stats.units_loaded == 0
+    assert compiler.stats.units_compiled == len(list((tmp_path / "units").iterdir()))
+
+
+def test_claims_are_exclusive_and_end_with_their_folder(tmp_path):
+    folder = tmp_path / "claims"
+    folder.mkdir()
+    assert parallel.claim(folder, "a", default=True)
+    assert not parallel.claim(folder, "a", default=True)
+    gone = tmp_path / "gone"
+    assert parallel.claim(gone, "a", default=True)  # this process: compile it anyway
+    assert not parallel.claim(gone, "a", default=False)  # the helper: stop
