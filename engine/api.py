@@ -45,6 +45,7 @@ def load(source: Source | checks.Checked, overrides: dict[str, Any] | None = Non
                             f"{{'method': 'rk4', 'step': 1e-3}}; got {type(solver).__name__}")
     if not isinstance(source, str | Path | dict):
         raise BlocksimError(f"a diagram is a path or a dict, not {type(source).__name__}")
+    _prestart_compile()
     try:
         m = model.build(source, dict(overrides or {}), allow_plugins=allow_plugins)
         if solver:
@@ -58,6 +59,20 @@ def load(source: Source | checks.Checked, overrides: dict[str, Any] | None = Non
         raise BlocksimError("ran out of memory while building the diagram: a parameter that "
                             "sets a size (a width, a number of points, a table) is probably "
                             "far too large") from None
+
+
+def _prestart_compile() -> None:
+    """On the very first use of the compiled backend (its disk cache empty), start the
+    compile helper while the diagram loads (backends/numba/parallel.py: prestart)."""
+    import importlib.util
+
+    if os.environ.get("BLOCKSIM_BACKEND") == "python" or importlib.util.find_spec(
+            "numba") is None:
+        return
+    from .backends.numba.cache import DiskCache
+    from .backends.numba.parallel import prestart
+
+    prestart(DiskCache())
 
 
 def setting_problems(exc: ValidationError) -> list[str]:

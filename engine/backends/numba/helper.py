@@ -1,25 +1,39 @@
 """The helper process of :mod:`.parallel`: compiles units into the disk cache.
 
-Reads ``(cache folder, sys.path, claims folder, [(unit key, unit spec), ...])`` pickled
-on standard input; for each unit in turn that it can claim (:func:`.parallel.claim`:
-the process that started it takes units from the same list), compiles it and stores it
-in the cache (a failure is remembered there, where the other process finds and reports
-it); exits at the end of the list, or when the claims folder is gone.
+Warms numba up, then reads from standard input ``(cache folder, sys.path, claims
+folder)`` and ``[(unit key, unit spec), ...]``, pickled one after the other (nothing:
+it ends); for each unit in turn that it can claim (:func:`.parallel.claim`: the process
+that started it takes units from the same list), compiles it and stores it in the cache
+(a failure is remembered there, where the other process finds and reports it); exits at
+the end of the list, or when the claims folder is gone.
 """
 
 from __future__ import annotations
 
+import io
 import pickle
+import select
 import sys
 from pathlib import Path
 
+#: seconds a helper started ahead waits for its list before it ends
+WAIT_S = 120.0
+
 
 def main() -> None:
-    root, path, claims, jobs = pickle.loads(sys.stdin.buffer.read())
-    sys.path[:] = path
     from .cache import DiskCache
     from .compiler import Compiler
     from .parallel import claim
+
+    _warm_up()
+    ready, _, _ = select.select([sys.stdin], [], [], WAIT_S)
+    data = sys.stdin.buffer.read() if ready else b""
+    if not data:  # started ahead, and nothing to compile after all (or not in time)
+        return
+    stream = io.BytesIO(data)
+    root, path, claims = pickle.load(stream)
+    sys.path[:] = path
+    jobs = pickle.load(stream)  # imports the kernels' modules, found on that path
 
     disk = DiskCache(Path(root))
     compiler = Compiler(disk)
@@ -32,6 +46,14 @@ def main() -> None:
             compiler.compile_unit(spec, key)
         except Exception:  # remembered in the cache; the other process reports it
             pass
+
+
+def _warm_up() -> None:
+    """numba's first compile sets up its typing and target (about 0.3 s): done while the
+    other process still loads the diagram."""
+    import numba
+
+    numba.njit(lambda v: v + 1.0)(1.0)
 
 
 if __name__ == "__main__":

@@ -6,15 +6,19 @@ while this process compiles others; this process then loads the helper's units f
 disk cache. Both go down the same list, largest unit first, and each takes the next unit
 that neither has claimed yet (a claim is a file created exclusively in a folder of this
 compile's own), so the two stay busy until the list is done whatever each unit costs.
-The helper costs its start (about 0.6 s: Python, numba, the block libraries), so it is
-only started when there is enough work for both, and only when a core is idle (the
-machine's load average says so: on a busy machine the two would only take turns).
+The helper costs its start (about 0.6 s: Python, numba, the block libraries, numba's
+first compile), so it is only started when there is enough work for both, and only when
+a core is idle (the machine's load average says so: on a busy machine the two would
+only take turns). On the very first use (no unit in the disk cache yet) it is started
+as the diagram is loaded (:func:`prestart`), so that its start overlaps the loading and
+planning; it then waits for its list, and ends if no list comes.
 ``$BLOCKSIM_COMPILE_HELPER=0`` turns it off, ``=1`` on regardless of the load; if it
 cannot start or fails, this process compiles what is missing itself.
 """
 
 from __future__ import annotations
 
+import atexit
 import os
 import pickle
 import shutil
@@ -86,6 +90,22 @@ class Helper:
         self.proc = proc
         self.claims = claims
 
+    def send(self, disk: DiskCache | None, jobs: list[tuple[str, Any]]) -> bool:
+        """Give the helper its list (``disk`` None: nothing, it ends); False if it is
+        gone."""
+        try:
+            assert self.proc.stdin is not None
+            if disk is not None:
+                head = (str(disk.folder), list(sys.path), str(self.claims))
+                self.proc.stdin.write(pickle.dumps(head) + pickle.dumps(jobs))
+            self.proc.stdin.close()
+        except Exception:  # no pickling, no process: compile here
+            shutil.rmtree(self.claims, ignore_errors=True)
+            return False
+        if disk is None:
+            shutil.rmtree(self.claims, ignore_errors=True)
+        return True
+
     def claim(self, key: str) -> bool:
         """Take the unit ``key`` (False: the helper has it)."""
         return claim(self.claims, key, default=True)
@@ -120,21 +140,48 @@ def claim(folder: Path, key: str, default: bool) -> bool:
     return True
 
 
-def start(disk: DiskCache, jobs: list[tuple[str, Any]]) -> Helper | None:
-    """Start the helper on ``jobs`` ((key, unit spec) pairs, in the order to take them);
-    None if it cannot start."""
+def _spawn() -> Helper | None:
     claims = None
     try:
         claims = Path(tempfile.mkdtemp(prefix="blocksim-claims-"))
-        payload = pickle.dumps((str(disk.folder), list(sys.path), str(claims), jobs))
         proc = subprocess.Popen([sys.executable, "-m", HELPER_MODULE],
                                 stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.DEVNULL)
-        assert proc.stdin is not None
-        proc.stdin.write(payload)
-        proc.stdin.close()
-    except Exception:  # no pickling, no process: compile here
+    except Exception:  # no process: compile here
         if claims is not None:
             shutil.rmtree(claims, ignore_errors=True)
         return None
     return Helper(proc, claims)
+
+
+#: a helper started ahead of its list (:func:`prestart`), not yet given one
+_WAITING: list[Helper] = []
+
+
+def prestart(disk: DiskCache) -> None:
+    """Start a helper now if this is the first compile ever into ``disk`` (no unit in
+    it) and a core is free; :func:`start` gives it its list, :func:`release` none."""
+    if (_WAITING or os.name != "posix" or not enabled()
+            or any((disk.folder / "units").glob("*.bin"))):
+        return
+    helper = _spawn()
+    if helper is not None:
+        _WAITING.append(helper)
+        atexit.register(release)
+
+
+def release() -> None:
+    """End a helper started ahead that got no list (nothing to compile)."""
+    while _WAITING:
+        _WAITING.pop().send(None, [])
+
+
+def start(disk: DiskCache, jobs: list[tuple[str, Any]]) -> Helper | None:
+    """A helper on ``jobs`` ((key, unit spec) pairs, in the order to take them): the one
+    started ahead, else a new one; None if it cannot start."""
+    helper = _WAITING.pop() if _WAITING else None
+    if helper is None or helper.proc.poll() is not None:  # (it waits for WAIT_S at most)
+        helper = _spawn()
+    if helper is None or not helper.send(disk, jobs):
+        return None
+    return helper

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -34,6 +36,19 @@ def always_helper(monkeypatch):
     monkeypatch.setattr(parallel, "UNIT_S", 1.0)
 
 
+@pytest.fixture
+def slow_here(monkeypatch):
+    """Units take this process 0.5 s more each, so that the helper (which needs a second
+    or two to start) takes some of these small ones."""
+    compile_unit = Compiler.compile_unit
+
+    def slower(self, spec, key):
+        time.sleep(0.5)
+        return compile_unit(self, spec, key)
+
+    monkeypatch.setattr(Compiler, "compile_unit", slower)
+
+
 def _compile(tmp_path):
     p = plan.make_plan(blocksim.load(DIAGRAM))
     compiler = Compiler(DiskCache(tmp_path))
@@ -41,7 +56,7 @@ def _compile(tmp_path):
     return compiler, p
 
 
-def test_the_helper_and_this_process_share_the_units(tmp_path, always_helper):
+def test_the_helper_and_this_process_share_the_units(tmp_path, always_helper, slow_here):
     """Every unit is compiled once, by one of the two: those of the helper are loaded
     from the disk cache; no claims are left behind."""
     compiler, p = _compile(tmp_path)
@@ -82,3 +97,27 @@ def test_claims_are_exclusive_and_end_with_their_folder(tmp_path):
     gone = tmp_path / "gone"
     assert parallel.claim(gone, "a", default=True)  # this process: compile it anyway
     assert not parallel.claim(gone, "a", default=False)  # the helper: stop
+
+
+def test_a_helper_started_ahead_compiles_its_share_or_ends_unused(tmp_path, always_helper,
+                                                                 slow_here, monkeypatch):
+    """On the first use (empty cache) the helper starts as the diagram loads; the compile
+    then gives it its list. Started ahead with nothing to do, it ends when released."""
+    monkeypatch.setenv("BLOCKSIM_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("BLOCKSIM_BACKEND", "auto")
+    blocksim.load(DIAGRAM)
+    assert len(parallel._WAITING) == 1
+    early = parallel._WAITING[0]
+    compiler, p = _compile(tmp_path)
+    assert not parallel._WAITING
+    assert compiler.stats.units_loaded >= 1  # compiled by the helper started ahead
+    assert early.proc.wait(timeout=60) == 0
+    blocksim.load(DIAGRAM)  # units in the cache now: not the first use
+    assert not parallel._WAITING
+    empty = tmp_path / "empty"
+    monkeypatch.setenv("BLOCKSIM_CACHE_DIR", str(empty))
+    blocksim.load(DIAGRAM)
+    unused = parallel._WAITING[0]
+    parallel.release()
+    assert unused.proc.wait(timeout=60) == 0
+    assert not unused.claims.exists()
