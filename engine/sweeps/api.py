@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import math
 import sys
+import uuid
 from pathlib import Path
 from typing import Any
 
@@ -91,7 +92,7 @@ def settings_of(sw: Sweep) -> Settings:
     return Settings(diagram=sw.diagram, t_end=spec.t_end, solver=dict(spec.solver),
                     backend=spec.backend, log_interval=spec.log_interval,
                     signals=tuple(s for s in sw.signals()), metrics=dict(spec.metrics),
-                    keep=spec.keep, batched=spec.batched)
+                    keep=spec.keep, batched=spec.batched, token=uuid.uuid4().hex)
 
 
 def batches(sw: Sweep, size: int, settings: Settings) -> list[Job]:

@@ -39,6 +39,7 @@ class Settings:
     metrics: dict[str, Metric]
     keep: Keep | None
     batched: bool = False
+    token: str = ""  # one sweep call's: a process keeps its loaded diagram for it
 
 
 @dataclass(frozen=True)
@@ -138,8 +139,10 @@ def run_job(job: Job, on_run: Callable[[], None] | None = None) -> Outcome:
 
             out.rows = run_batched(job, out.traces, on_run)
         else:
+            from .reuse import run_reusing
+
             for run, overrides in job.runs:
-                out.rows.append(run_one(job.settings, run, overrides, out.traces))
+                out.rows.append(run_reusing(job.settings, run, overrides, out.traces))
                 if on_run is not None:
                     on_run()
     out.stats = compiler_stats()
