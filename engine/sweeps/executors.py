@@ -5,10 +5,12 @@ results are the same bit for bit; each yields a batch's :class:`~.worker.Outcome
 finishes (the caller writes it at once).
 
 - :class:`Serial` — in this process (``-j 1``), the progress bar counts every run;
+  the diagram it loads for the sweep (:mod:`.reuse`) is dropped at the end;
 - :class:`Pool` — ``concurrent.futures.ProcessPoolExecutor`` of ``jobs`` processes
   started with ``spawn`` (a fresh interpreter: no state of this process's compiler or
   threads is forked) and kept for later sweeps of this process; each compiles or loads
-  the diagram's loop once, from the numba disk cache its first run fills;
+  the diagram's loop once, from the numba disk cache its first run fills, and loads the
+  diagram once per sweep (:mod:`.reuse`);
 - :class:`Dask` — a ``dask.distributed`` cluster: ``address`` of a running scheduler, or
   ``"local"`` for a :class:`distributed.LocalCluster` of ``jobs`` worker processes on
   this machine. The workers need blocksim installed and see the diagram's files under the
@@ -26,6 +28,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 from ..errors import BlocksimError
+from . import reuse
 from .worker import Job, Outcome, run_job
 
 OnRun = Callable[[], None]
@@ -36,8 +39,11 @@ class Serial:
     workers = 1
 
     def map(self, jobs: list[Job], on_run: OnRun) -> Iterator[Outcome]:
-        for job in jobs:
-            yield run_job(job, on_run)
+        try:
+            for job in jobs:
+                yield run_job(job, on_run)
+        finally:
+            reuse.forget()  # the diagram this process loaded for the sweep
 
 
 _POOLS: dict[int, ProcessPoolExecutor] = {}

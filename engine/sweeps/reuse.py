@@ -108,6 +108,7 @@ class Loaded:
             if z1 > z0:
                 r.z[z0:z1] = np.asarray(new.initial_dstates(), dtype=float).reshape(-1)
         rec = _recorder(tpl.plan)
+        assert r.tab is not None  # a fixed-step runner (Loaded)
         run_fixed(r, r.tab, RecorderSink(rec))
         times, data = rec.rows()
         return Results(times, data, tpl.columns)

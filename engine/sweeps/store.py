@@ -80,7 +80,7 @@ class Store:
     def __init__(self, sweep: Sweep):
         self.sweep = sweep
         self.kinds = column_kinds(sweep)
-        self._frames: list[Any] = []
+        self._rows: list[dict[str, Any]] = []
         self._traces: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._stats: list[dict[str, Any]] = []
 
@@ -91,26 +91,37 @@ class Store:
         """The batches already finished (in memory: none before the sweep runs)."""
         return set()
 
-    def frame(self, out: Outcome) -> Any:
-        """A batch's rows as a DataFrame: run, varied names, metrics, status, …"""
-        pd = _pandas()
+    def rows(self, out: Outcome) -> list[dict[str, Any]]:
+        """A batch's rows as table rows: run, varied names, metrics, status, …"""
+        names, kinds, runs = self.sweep.columns, self.kinds, self.sweep.runs
         rows = []
         for r in out.rows:
-            params = self.sweep.runs[r["run"]]
-            rows.append({"run": r["run"],
-                         **{k: _cell(params[k], self.kinds[k]) if k in params else None
-                            for k in self.sweep.columns},
-                         **{k: v for k, v in r.items() if k != "run"}})
-        return pd.DataFrame(rows)
+            params = runs[r["run"]]
+            row = {"run": r["run"]}
+            for k in names:
+                row[k] = _cell(params[k], kinds[k]) if k in params else None
+            row.update(r)
+            rows.append(row)
+        return rows
+
+    def frame(self, rows: list[dict[str, Any]]) -> Any:
+        """Table rows as a DataFrame, in run order."""
+        pd = _pandas()
+        if not rows:
+            return pd.DataFrame()
+        df = pd.DataFrame(rows)
+        return df.sort_values("run", kind="stable").reset_index(drop=True)
 
     def write(self, out: Outcome) -> None:
-        self._frames.append(self.frame(out))
+        """A finished batch (its rows kept as they are: the table is made once, at the
+        end)."""
+        self._rows.extend(self.rows(out))
         self._traces.update(out.traces)
         self._stats.append(out.stats)
 
     def table(self) -> Any:
         """Every row so far, in run order."""
-        return _in_order(_pandas(), self._frames)
+        return self.frame(self._rows)
 
     def stats(self) -> list[dict[str, Any]]:
         """What each batch's process compiled or loaded (the compile-count test)."""
@@ -145,13 +156,6 @@ class Store:
             coords[c] = ("run", table[c].to_numpy())
         return xr.Dataset({s: (("run", "time"), data[:, :, j])
                            for j, s in enumerate(keep.signals)}, coords=coords)
-
-
-def _in_order(pd: Any, frames: list[Any]) -> Any:
-    if not frames:
-        return pd.DataFrame()
-    df = pd.concat(frames, ignore_index=True)
-    return df.sort_values("run", kind="stable").reset_index(drop=True)
 
 
 class FolderStore(Store):
@@ -200,7 +204,7 @@ class FolderStore(Store):
                     np.savez(fh, **arrays)  # type: ignore[arg-type]
 
             _atomic(self.folder / "traces" / f"{name}.npz", save)
-        df = self.frame(out)
+        df = self.frame(self.rows(out))
         _atomic(self.folder / "runs" / f"{name}.json",
                 lambda p: p.write_text(json.dumps(out.stats)))
         _atomic(self.folder / "runs" / f"{name}.parquet", lambda p: df.to_parquet(p))
@@ -209,7 +213,9 @@ class FolderStore(Store):
         """Every row written so far, in run order (also written to results.parquet)."""
         pd = _pandas()
         files = sorted((self.folder / "runs").glob("batch-*.parquet"))
-        df = _in_order(pd, [pd.read_parquet(f) for f in files])
+        df = (pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+              .sort_values("run", kind="stable").reset_index(drop=True)
+              if files else pd.DataFrame())
         if len(df):
             _atomic(self.folder / "results.parquet", lambda p: df.to_parquet(p))
         return df

@@ -1,12 +1,14 @@
 """One batch of a sweep's runs, in whatever process runs it (this one, a pool worker, a
 Dask worker): each run is a parameter change of one diagram, its metrics and traces.
 
-A run is ``blocksim.load(diagram, overrides)`` + ``blocksim.run``: the compiled loop of
-the diagram's structure is compiled or loaded from the disk cache by the first run of a
-process and found in the process's compiler for every later one (parameters are data,
-docs/compiled_backend.md), so a worker compiles nothing per run. A run that fails — a
-bad parameter, a non-finite value, a block that raises — is recorded with its error and
-the batch goes on.
+A run on its own (:func:`run_one`) is ``blocksim.load(diagram, overrides)`` +
+``blocksim.run``: the compiled loop of the diagram's structure is compiled or loaded
+from the disk cache by the first run of a process and found in the process's compiler
+for every later one (parameters are data, docs/compiled_backend.md), so a worker
+compiles nothing per run. A process loads a sweep's diagram once and runs the sweep's
+later runs as parameter changes of it (:mod:`.reuse`); a run that is not one loads on
+its own. A run that fails — a bad parameter, a non-finite value, a block that raises —
+is recorded with its error and the batch goes on.
 """
 
 from __future__ import annotations
@@ -61,20 +63,26 @@ class Outcome:
     stats: dict[str, Any] = field(default_factory=dict)
 
 
+#: diagrams this process loaded for runs of sweeps (model, checks; the reuse test)
+LOADS = [0]
+
+
 def compiler_stats() -> dict[str, Any]:
-    """This process's compile counts (units and loops compiled or loaded from disk)."""
+    """This process's compile counts (units and loops compiled or loaded from disk) and
+    the diagrams it loaded for runs."""
     from ..backends.numba import get_compiler
 
     s = get_compiler().stats
     return {"pid": os.getpid(), "units_compiled": s.units_compiled,
             "units_loaded": s.units_loaded, "loops_compiled": s.loops_compiled,
-            "loops_loaded": s.loops_loaded}
+            "loops_loaded": s.loops_loaded, "diagram_loads": LOADS[0]}
 
 
 def load_run(settings: Settings, overrides: dict[str, Any]) -> Any:
     """The checked model of one run, logging only the signals the sweep keeps."""
     from .. import api
 
+    LOADS[0] += 1
     checked = api.load(settings.diagram, overrides, settings.solver or None)
     log = checked.model.log
     checked.model.log = LogSpec(interval=settings.log_interval or log.interval,

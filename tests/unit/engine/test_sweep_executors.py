@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 
+import numpy as np
 import pytest
 
 import blocksim
@@ -31,11 +32,12 @@ def sweep_and_loop():
     return sw, _plain_loop(sw)
 
 
-def _per_process_loops(folder) -> dict[int, int]:
+def _per_process_loops(folder, what: tuple[str, ...] = ("loops_compiled", "loops_loaded")
+                       ) -> dict[int, int]:
     """Loops each worker process compiled or loaded (its counters only grow)."""
     loops: dict[int, int] = defaultdict(int)
     for s in FolderStore(folder, load_sweep(w2_sweep(16))).stats():
-        loops[s["pid"]] = max(loops[s["pid"]], s["loops_compiled"] + s["loops_loaded"])
+        loops[s["pid"]] = max(loops[s["pid"]], sum(s[k] for k in what))
     return dict(loops)
 
 
@@ -47,6 +49,25 @@ def test_local_pool_equals_the_plain_loop_and_compiles_once_per_worker(sweep_and
     assert list(zip(table["y_end"], table["y_int"], strict=True)) == expected
     loops = _per_process_loops(tmp_path)
     assert 1 <= len(loops) <= 2 and set(loops.values()) == {1}  # 8 batches, 1 loop each
+    # and each loads the diagram once: its later runs are parameter changes of it
+    assert set(_per_process_loops(tmp_path, ("diagram_loads",)).values()) == {1}
+
+
+def test_pool_runs_on_loaded_diagrams_equal_separate_runs_bit_for_bit():
+    from .test_sweeps import MIXED, _separate
+
+    spec = w2_sweep(keep={"signals": ["int.y"]})
+    spec["vary"] = [{"list": MIXED * 2}]  # each worker: variants, a swap, a failure
+    sw = load_sweep(spec)
+    table, ds = blocksim.sweep(sw, jobs=2, progress=False, batch_size=3, traces=True)
+    assert list(table["status"]) == (["ok"] * 4 + ["failed", "ok"]) * 2
+    assert "non-finite" in table["error"][4] and table["error"][10] == table["error"][4]
+    for i in range(len(sw.runs)):
+        if i % 6 == 4:
+            continue
+        res = _separate(sw, i)
+        assert table["y_end"][i] == res["int.y"][-1]
+        np.testing.assert_array_equal(ds["int.y"][i].values, res["int.y"])
 
 
 def test_dask_local_cluster_equals_the_pool_and_the_plain_loop(sweep_and_loop, tmp_path):

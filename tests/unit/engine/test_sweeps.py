@@ -304,6 +304,79 @@ def test_batched_falls_back_to_separate_runs_for_structure_changes(monkeypatch):
     assert one["y_end"][2] != one["y_end"][0]  # abs(−y) changes the loop's sign
 
 
+GAIN = {"g5.type": "math.gain", "g5.k": 1.0}
+#: a sweep's runs in one process: the first loads the diagram; variants of both blocks,
+#: g3 back to the loaded record, a type swap (loads on its own), a non-finite run (fails
+#: on the loaded runner, then on its own, saying why), a variant after that failure
+MIXED = [{"g3.k": 1.0, "int.x0": 1.0, **GAIN}, {"g3.k": 2.0, "int.x0": 0.5, **GAIN},
+         {"g3.k": 1.0, "int.x0": 1.5, **GAIN},
+         {"g3.k": 1.0, "int.x0": 1.0, "g5.type": "math.abs", "g5.k": None},
+         {"g3.k": -1e308, "int.x0": 1e308, **GAIN}, {"g3.k": 1.5, "int.x0": 2.0, **GAIN}]
+
+
+def _separate(sw, i: int) -> Results:
+    return blocksim.run(sw.diagram, overrides=sw.overrides(i), t_end=sw.spec.t_end,
+                        backend="numba")
+
+
+def _assert_same_results(res: Results, separate: Results) -> None:
+    np.testing.assert_array_equal(res.time, separate.time)
+    for c in res.columns:  # the sweep logs only its signals
+        assert np.array_equal(res[c], separate[c]), c  # bit for bit
+
+
+@pytest.mark.parametrize("source", ["w2", "msd"])
+def test_runs_on_the_loaded_diagram_equal_separate_runs_bit_for_bit(source):
+    from blocksim.sweeps import reuse
+    from blocksim.sweeps.api import settings_of
+
+    if source == "w2":
+        spec = w2_sweep()
+        spec["vary"] = [{"list": MIXED}]
+        sw, on_own = load_sweep(spec), {3, 4}
+    else:  # k and c are diagram parameters: the model is built again, not checked
+        sw, on_own = load_sweep(MSD_SWEEP), set()
+    settings = settings_of(sw)
+    kept = reuse.Loaded(settings, sw.overrides(0))
+    assert kept.tpl is not None
+    for i in range(len(sw.runs)):
+        res = kept.run(settings, sw.overrides(i))
+        if i in on_own:
+            assert res is None, i
+            continue
+        assert res is not None, i
+        _assert_same_results(res, _separate(sw, i))
+
+
+def test_a_process_loads_a_sweeps_diagram_once_and_only_structure_changes_again(
+        monkeypatch):
+    from blocksim.sweeps import reuse, worker
+
+    spec = w2_sweep(keep={"signals": ["int.y"]})
+    spec["vary"] = [{"list": MIXED}]
+    sw = load_sweep(spec)
+    on_own: list[int] = []
+    real = reuse.run_one
+    monkeypatch.setattr(reuse, "run_one", lambda settings, run, over, traces: (
+        on_own.append(run), real(settings, run, over, traces))[1])
+    loads = worker.LOADS[0]
+    table, ds = blocksim.sweep(sw, jobs=1, progress=False, batch_size=2, traces=True)
+    assert on_own == [3, 4]
+    # the check of the sweep, the loaded diagram, the type swap, the non-finite run
+    assert worker.LOADS[0] - loads == 4
+    assert list(table["status"]) == ["ok"] * 4 + ["failed", "ok"]
+    assert "non-finite" in table["error"][4] and "block 'g3'" in table["error"][4]
+    for i in range(len(sw.runs)):
+        if i == 4:
+            continue
+        res = _separate(sw, i)
+        assert table["y_end"][i] == res["int.y"][-1]
+        assert table["y_int"][i] == metrics.compute(Metric(signal="int.y", kind="integral"),
+                                                    res)
+        np.testing.assert_array_equal(ds["int.y"][i].values, res["int.y"])
+    assert table["y_end"][3] != table["y_end"][0]  # abs(−y) changes the loop's sign
+
+
 def test_kept_traces_come_as_a_dataset_with_a_run_dimension(tmp_path):
     sw = load_sweep(MSD_SWEEP)
     sw.spec = sw.spec.model_copy(update={"backend": "numba"})
