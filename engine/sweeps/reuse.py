@@ -16,8 +16,9 @@ same results bit for bit.
 A run the template refuses — a block type swap, a parameter that changes a port width,
 a state count or a rate, another solver — and a run that fails on the loaded runner (a
 non-finite value, a kernel that raised: the separate run gives the message) is loaded
-and run on its own (:func:`.worker.run_one`). A diagram that does not compile, a
-variable-step solver and Python-stepped blocks (FMUs) run every run on its own.
+and run on its own (:func:`.worker.run_one`). The python backend, a diagram that does
+not compile, a variable-step solver and Python-stepped blocks (FMUs) run every run on
+its own.
 
 The kept template is per thread (a Dask worker may run tasks in several threads) and
 per sweep (:attr:`.worker.Settings.token`): a kept pool's worker loads the diagram
@@ -44,6 +45,7 @@ class Loaded:
 
     def __init__(self, settings: Settings, overrides: dict[str, Any]):
         from ..backends.numba import CompileFailed, NotCompilable
+        from ..driver import check_backend
         from ..stepped import SteppedRun
         from .batch import Template
 
@@ -51,6 +53,8 @@ class Loaded:
         self.overrides = overrides
         self.tpl: Template | None = None
         self._changed: dict[str, tuple[Any, Any]] = {}  # name → (plan entry, record)
+        if check_backend(settings.backend) == "python":
+            return  # the interpreter: every run on its own
         try:
             tpl = Template(load_run(settings, overrides), settings.t_end)
         except (NotCompilable, CompileFailed):

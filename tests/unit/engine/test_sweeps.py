@@ -336,9 +336,13 @@ def test_runs_on_the_loaded_diagram_equal_separate_runs_bit_for_bit(source):
         sw, on_own = load_sweep(spec), {3, 4}
     else:  # k and c are diagram parameters: the model is built again, not checked
         sw, on_own = load_sweep(MSD_SWEEP), set()
+        sw.spec = sw.spec.model_copy(update={"backend": "numba"})
     settings = settings_of(sw)
     kept = reuse.Loaded(settings, sw.overrides(0))
     assert kept.tpl is not None
+    interpreted = settings_of(sw)
+    object.__setattr__(interpreted, "backend", "python")
+    assert reuse.Loaded(interpreted, sw.overrides(0)).tpl is None  # every run on its own
     for i in range(len(sw.runs)):
         res = kept.run(settings, sw.overrides(i))
         if i in on_own:
