@@ -6,7 +6,11 @@ integral of ``int.y``.
 
 1. serial — ``blocksim.run(diagram, overrides=…)`` in a loop, the metrics computed from
    each result (what a hand-written sweep does);
-2. local pool — ``blocksim.sweep(…, jobs=N)``: N spawned processes;
+2. ``blocksim.sweep(…, jobs=1)`` in this process, and the local pool —
+   ``blocksim.sweep(…, jobs=N)``: N spawned processes; a sweep's process loads the
+   diagram once and runs its later runs as parameter changes of the loaded one
+   (engine/sweeps/reuse.py), so the pool's gain over the serial loop is that and its
+   processes (printed: the pool over ``-j 1``, its parallel speed-up alone);
 3. batched — ``blocksim.sweep(…, batched=True)``: the variants of a batch in one
    compiled call (numba ``prange`` over them; also with one numba thread);
 4. Dask — ``blocksim.sweep(…, client=…)`` on a ``distributed.LocalCluster`` of N workers.
@@ -156,6 +160,10 @@ def main() -> None:
           "at the end")
     print(table(rows, ["how", "start", "runs/s", "speed-up over serial",
                        "CPU ms per run"]))
+    pool, one = best[f"local pool -j {j}"], best["blocksim.sweep -j 1"]
+    print(f"local pool -j {j} over blocksim.sweep -j 1 (its processes alone): "
+          f"{one[0] / pool[0]:.2f}x; CPU per run {1e3 * pool[1] / n:.2f} ms against "
+          f"{1e3 * one[1] / n:.2f} ms")
     checked = blocksim.load(sw.diagram, sw.overrides(0))
     rerun = timed(lambda: blocksim.run(checked, backend="numba"))["median"]
     batched = best[f"batched, one call, prange ({threads} threads)"][0]
@@ -166,12 +174,11 @@ def main() -> None:
           f"reference, a repeated run of one loaded model, no parameter changed: "
           f"{1e3 * rerun:.2f} ms")
     if client is not None:
-        pool = best[f"local pool -j {j}"][0]
         dask = best[f"Dask LocalCluster, {j} workers"][0]
         tasks = len(range(0, n, _batch(n, j)))
         overhead = dask_task_overhead(client)
         print(f"Dask: {1e3 * overhead:.2f} ms per empty task (200 in flight); the Dask sweep "
-              f"({tasks} tasks) took {1e3 * (dask - pool) / tasks:+.1f} ms per task more "
+              f"({tasks} tasks) took {1e3 * (dask - pool[0]) / tasks:+.1f} ms per task more "
               "than the pool")
         client.close()
         cluster.close()
