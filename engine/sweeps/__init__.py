@@ -6,6 +6,7 @@ One job per module:
 - :mod:`.sampling` — grids, zipped and explicit lists, random and Latin-hypercube samples;
 - :mod:`.metrics` — one number per run from its logged signals, decimated traces;
 - :mod:`.worker` — a batch of runs in whatever process runs it;
+- :mod:`.reuse` — a sweep's diagram loaded once per process, later runs as variants;
 - :mod:`.batch` — a batch's variants in one compiled call (``batched: true``);
 - :mod:`.executors` — this process, a local process pool, or a Dask cluster;
 - :mod:`.store` — the output folder, written batch by batch (resume);
