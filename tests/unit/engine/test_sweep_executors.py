@@ -87,6 +87,7 @@ def test_dask_local_cluster_equals_the_pool_and_the_plain_loop(sweep_and_loop, t
     assert by_address[COLS].equals(pool[COLS])  # --dask tcp://…: a running scheduler
     loops = _per_process_loops(tmp_path)
     assert set(loops.values()) == {1}
+    assert set(_per_process_loops(tmp_path, ("diagram_loads",)).values()) == {1}
 
 
 def test_dask_local_from_the_command_line(run_cli, tmp_path):
