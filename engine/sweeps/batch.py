@@ -1,14 +1,15 @@
 """Batched compiled runs: many variants of one diagram in one compiled call.
 
-A batch's first run is loaded as usual (its plan, its compiled loop); every other run
-is a *variant* of it when only block parameters change: a run whose overrides differ
-only in parameters of leaf blocks (``block.param`` with a number, a boolean or a file)
-builds only those blocks again; any other run (diagram parameters, subsystem
-parameters) builds its model again — no check, plan or compile — and its blocks whose
-parameters differ are the changed ones. Changed blocks that keep their structure
-(type, ports and widths, rate, kernels, state sizes, record type and array shapes —
-what the compiled loop depends on) become new records in that variant's row of the
-batch; any other change (a type swap, another connection, solver or width) makes the
+A batch's first run is loaded as usual (its plan, its compiled loop); every other run is
+a *variant* of it when only block parameters change: a run whose overrides differ only
+in parameters of leaf blocks (``block.param`` with a number, a boolean, a text choice or
+an absolute file path; an expression or a relative file is read in its diagram's scope,
+by a separate run) builds only those blocks again; any other run (diagram parameters,
+subsystem parameters) builds its model again — no check, plan or compile — and its
+blocks whose parameters differ are the changed ones. Changed blocks that keep their
+structure (type, ports and widths, rate, kernels, state sizes, record type and array
+shapes — what the compiled loop depends on) become new records in that variant's row of
+the batch; any other change (a type swap, another connection, solver or width) makes the
 run a separate one.
 
 The variants' memory has a leading run axis: records ``recs[run, byte]``, states,
@@ -92,6 +93,20 @@ def _same_structure(a: Any, b: Any) -> bool:
             and a.n_dstates() == b.n_dstates())
 
 
+def _in_scope(cls: Any, key: str, value: Any) -> bool:
+    """Is text ``value`` of parameter ``key`` read in its diagram's scope — an expression
+    among its parameters, a file name relative to its folder — so that only a separate
+    run evaluates it as ``blocksim.run`` does?"""
+    from ..model import _is_path_field, _is_text_field
+
+    info = cls.Params.model_fields.get(key)
+    if not isinstance(value, str) or info is None:
+        return False
+    if _is_path_field(info.annotation):
+        return not Path(value).is_absolute()
+    return not _is_text_field(info.annotation)
+
+
 class Template:
     """A batch's first run loaded and compiled: the memory every variant copies."""
 
@@ -118,6 +133,8 @@ class Template:
         for name, params in changes.items():
             old = self.checked.model.blocks[name]
             cls = type(old)
+            if any(_in_scope(cls, k, v) for k, v in params.items()):
+                return None
             try:
                 values = params if all(isinstance(v, int | float) for v in params.values()) \
                     else evaluate_params(cls, params, {}, Path("/"))

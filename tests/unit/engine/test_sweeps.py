@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 import blocksim
 from blocksim.errors import DiagramError
@@ -463,3 +464,32 @@ def test_progress_bar_counts_runs_with_rate_and_time_left(capsys, monkeypatch):
     blocksim.sweep(w2_sweep(6), jobs=1, progress=True, batch_size=2)
     err = capsys.readouterr().err
     assert "6/6" in err and "run/s" in err and "<00:00" in err
+
+
+def test_a_relative_file_parameter_is_found_as_a_separate_run_finds_it(tmp_path):
+    """A `block.file` override relative to the diagram's folder: the run loads on its
+    own (its path is not read from another folder); here the name also exists from /,
+    where a variant of the loaded diagram would have found another file."""
+    road = (ROOT / "diagrams" / "sweeps" / "roads" / "ice_mu01.yaml").read_text()
+    (tmp_path / "roads").mkdir()
+    for mu in ("0.1", "0.3"):
+        (tmp_path / "roads" / f"r{mu}.yaml").write_text(road.replace("0.1", mu))
+    diagram = {"blocksim": 1, "blocks": {
+        "x": {"type": "sources.ramp", "params": {"slope": 20.0}},
+        "road": {"type": "vehicle.road", "params": {"file": "roads/r0.1.yaml", "l_f": 1.0,
+                                                     "L_wb": 2.5}}},
+        "connections": ["x.y -> road.x"],
+        "solver": {"method": "euler", "step": 1e-3, "t_end": 2.0}}
+    path = tmp_path / "road.yaml"
+    path.write_text(yaml.safe_dump(diagram))
+    from_root = str((tmp_path / "roads" / "r0.3.yaml").relative_to("/"))
+    spec = {"blocksim": 1, "diagram": str(path), "backend": "numba",
+            "vary": [{"list": [{"road.file": "roads/r0.1.yaml"},
+                               {"road.file": "roads/r0.3.yaml"},
+                               {"road.file": from_root}]}],
+            "metrics": {"mu_end": {"signal": "road.mu_fl", "kind": "final"}}}
+    table = blocksim.sweep(spec, jobs=1, progress=False)
+    assert list(table["mu_end"][:2]) == [0.1, 0.3]  # ice from 30 m on, 40 m at the end
+    assert table["status"][2] == "failed" and "r0.3.yaml" in table["error"][2]
+    with pytest.raises(blocksim.BlocksimError):  # not in the diagram's folder
+        blocksim.run(path, overrides={"road.file": from_root}, backend="numba")
