@@ -74,7 +74,11 @@ class Loaded:
         built = tpl.variant(ch) if ch is not None else tpl.rebuilt(settings, overrides)
         if built is None:
             return None
-        self._pack(built)
+        try:
+            self._pack(built)
+        except Exception:  # pragma: no cover - records of the template's types pack
+            self.tpl = None  # its records are not the template's any more: runs on their own
+            return None
         try:
             return self._run(built)
         except Exception:  # a non-finite value, a kernel that raised: the separate run
