@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 import blocksim
 from blocksim.errors import DiagramError
@@ -304,6 +305,83 @@ def test_batched_falls_back_to_separate_runs_for_structure_changes(monkeypatch):
     assert one["y_end"][2] != one["y_end"][0]  # abs(−y) changes the loop's sign
 
 
+GAIN = {"g5.type": "math.gain", "g5.k": 1.0}
+#: a sweep's runs in one process: the first loads the diagram; variants of both blocks,
+#: g3 back to the loaded record, a type swap (loads on its own), a non-finite run (fails
+#: on the loaded runner, then on its own, saying why), a variant after that failure
+MIXED = [{"g3.k": 1.0, "int.x0": 1.0, **GAIN}, {"g3.k": 2.0, "int.x0": 0.5, **GAIN},
+         {"g3.k": 1.0, "int.x0": 1.5, **GAIN},
+         {"g3.k": 1.0, "int.x0": 1.0, "g5.type": "math.abs", "g5.k": None},
+         {"g3.k": -1e308, "int.x0": 1e308, **GAIN}, {"g3.k": 1.5, "int.x0": 2.0, **GAIN}]
+
+
+def _separate(sw, i: int) -> Results:
+    return blocksim.run(sw.diagram, overrides=sw.overrides(i), t_end=sw.spec.t_end,
+                        backend="numba")
+
+
+def _assert_same_results(res: Results, separate: Results) -> None:
+    np.testing.assert_array_equal(res.time, separate.time)
+    for c in res.columns:  # the sweep logs only its signals
+        assert np.array_equal(res[c], separate[c]), c  # bit for bit
+
+
+@pytest.mark.parametrize("source", ["w2", "msd"])
+def test_runs_on_the_loaded_diagram_equal_separate_runs_bit_for_bit(source):
+    from blocksim.sweeps import reuse
+    from blocksim.sweeps.api import settings_of
+
+    if source == "w2":
+        spec = w2_sweep()
+        spec["vary"] = [{"list": MIXED}]
+        sw, on_own = load_sweep(spec), {3, 4}
+    else:  # k and c are diagram parameters: the model is built again, not checked
+        sw, on_own = load_sweep(MSD_SWEEP), set()
+        sw.spec = sw.spec.model_copy(update={"backend": "numba"})
+    settings = settings_of(sw)
+    kept = reuse.Loaded(settings, sw.overrides(0))
+    assert kept.tpl is not None
+    interpreted = settings_of(sw)
+    object.__setattr__(interpreted, "backend", "python")
+    assert reuse.Loaded(interpreted, sw.overrides(0)).tpl is None  # every run on its own
+    for i in range(len(sw.runs)):
+        res = kept.run(settings, sw.overrides(i))
+        if i in on_own:
+            assert res is None, i
+            continue
+        assert res is not None, i
+        _assert_same_results(res, _separate(sw, i))
+
+
+def test_a_process_loads_a_sweeps_diagram_once_and_only_structure_changes_again(
+        monkeypatch):
+    from blocksim.sweeps import reuse, worker
+
+    spec = w2_sweep(keep={"signals": ["int.y"]})
+    spec["vary"] = [{"list": MIXED}]
+    sw = load_sweep(spec)
+    on_own: list[int] = []
+    real = reuse.run_one
+    monkeypatch.setattr(reuse, "run_one", lambda settings, run, over, traces: (
+        on_own.append(run), real(settings, run, over, traces))[1])
+    loads = worker.LOADS[0]
+    table, ds = blocksim.sweep(sw, jobs=1, progress=False, batch_size=2, traces=True)
+    assert on_own == [3, 4]
+    # the check of the sweep, the loaded diagram, the type swap, the non-finite run
+    assert worker.LOADS[0] - loads == 4
+    assert list(table["status"]) == ["ok"] * 4 + ["failed", "ok"]
+    assert "non-finite" in table["error"][4] and "block 'g3'" in table["error"][4]
+    for i in range(len(sw.runs)):
+        if i == 4:
+            continue
+        res = _separate(sw, i)
+        assert table["y_end"][i] == res["int.y"][-1]
+        assert table["y_int"][i] == metrics.compute(Metric(signal="int.y", kind="integral"),
+                                                    res)
+        np.testing.assert_array_equal(ds["int.y"][i].values, res["int.y"])
+    assert table["y_end"][3] != table["y_end"][0]  # abs(−y) changes the loop's sign
+
+
 def test_kept_traces_come_as_a_dataset_with_a_run_dimension(tmp_path):
     sw = load_sweep(MSD_SWEEP)
     sw.spec = sw.spec.model_copy(update={"backend": "numba"})
@@ -386,3 +464,32 @@ def test_progress_bar_counts_runs_with_rate_and_time_left(capsys, monkeypatch):
     blocksim.sweep(w2_sweep(6), jobs=1, progress=True, batch_size=2)
     err = capsys.readouterr().err
     assert "6/6" in err and "run/s" in err and "<00:00" in err
+
+
+def test_a_relative_file_parameter_is_found_as_a_separate_run_finds_it(tmp_path):
+    """A `block.file` override relative to the diagram's folder: the run loads on its
+    own (its path is not read from another folder); here the name also exists from /,
+    where a variant of the loaded diagram would have found another file."""
+    road = (ROOT / "diagrams" / "sweeps" / "roads" / "ice_mu01.yaml").read_text()
+    (tmp_path / "roads").mkdir()
+    for mu in ("0.1", "0.3"):
+        (tmp_path / "roads" / f"r{mu}.yaml").write_text(road.replace("0.1", mu))
+    diagram = {"blocksim": 1, "blocks": {
+        "x": {"type": "sources.ramp", "params": {"slope": 20.0}},
+        "road": {"type": "vehicle.road", "params": {"file": "roads/r0.1.yaml", "l_f": 1.0,
+                                                     "L_wb": 2.5}}},
+        "connections": ["x.y -> road.x"],
+        "solver": {"method": "euler", "step": 1e-3, "t_end": 2.0}}
+    path = tmp_path / "road.yaml"
+    path.write_text(yaml.safe_dump(diagram))
+    from_root = str((tmp_path / "roads" / "r0.3.yaml").relative_to("/"))
+    spec = {"blocksim": 1, "diagram": str(path), "backend": "numba",
+            "vary": [{"list": [{"road.file": "roads/r0.1.yaml"},
+                               {"road.file": "roads/r0.3.yaml"},
+                               {"road.file": from_root}]}],
+            "metrics": {"mu_end": {"signal": "road.mu_fl", "kind": "final"}}}
+    table = blocksim.sweep(spec, jobs=1, progress=False)
+    assert list(table["mu_end"][:2]) == [0.1, 0.3]  # ice from 30 m on, 40 m at the end
+    assert table["status"][2] == "failed" and "r0.3.yaml" in table["error"][2]
+    with pytest.raises(blocksim.BlocksimError):  # not in the diagram's folder
+        blocksim.run(path, overrides={"road.file": from_root}, backend="numba")
