@@ -57,198 +57,242 @@ GEAR_KERNEL: Any = None
 
 # ---------------------------------------------------------------------------------------
 # the solver (plain functions; no allocation, numba-compatible)
+#
+# Compiled, every function below is a function of its own that gets the drive's records
+# as all their fields (an array is about seven machine words), and numba optimises and
+# emits the code of every callee again in each caller: the compile time grows with the
+# call sites and the depth, not with the arithmetic. So each kernel has one call site,
+# and the point's steps are written out in solve_points (docs/benchmarks.md).
 # ---------------------------------------------------------------------------------------
-def machine_at(pm, flux, i_d, i_q, w, T_wind, x, e0, u, y):
-    """Put the machine's state x at the current (i_d, i_q), its outputs into y.
-
-    ``flux`` = 0: the state is the current. ``flux`` = 1 (flux-map model): Newton's method
-    with a finite-difference Jacobian on ψ for i(ψ) = (i_d, i_q), from the x it is given.
-    Returns False when no state is found.
-    """
-    u[0] = 0.0
-    u[1] = 0.0
-    u[2] = w
-    u[3] = T_wind
-    x[2] = 0.0
-    if flux == 0:
-        x[0] = i_d
-        x[1] = i_q
-        MACHINE_KERNEL(0.0, x, e0, u, pm, y)
-        return True
-    tol = 1e-10 * (1.0 + abs(i_d) + abs(i_q))
-    h = 1e-7  # Wb
-    for _ in range(60):
-        MACHINE_KERNEL(0.0, x, e0, u, pm, y)
-        r0 = y[2] - i_d
-        r1 = y[3] - i_q
-        if abs(r0) + abs(r1) < tol:
-            return True
-        x[0] += h
-        MACHINE_KERNEL(0.0, x, e0, u, pm, y)
-        a00 = (y[2] - i_d - r0) / h
-        a10 = (y[3] - i_q - r1) / h
-        x[0] -= h
-        x[1] += h
-        MACHINE_KERNEL(0.0, x, e0, u, pm, y)
-        a01 = (y[2] - i_d - r0) / h
-        a11 = (y[3] - i_q - r1) / h
-        x[1] -= h
-        det = a00 * a11 - a01 * a10
-        if det == 0.0:
-            return False
-        x[0] -= (a11 * r0 - a01 * r1) / det
-        x[1] -= (a00 * r1 - a10 * r0) / det
-    MACHINE_KERNEL(0.0, x, e0, u, pm, y)
-    return abs(y[2] - i_d) + abs(y[3] - i_q) < 1e3 * tol
-
-
 def torque_at(pr, pm, flux, T_ref, w, v_dc, T_wind, x, e0, u_r, y_r, u_m, y_m):
-    """Machine torque T_e at the current references of T_ref (nan if no state is found)."""
+    """Machine torque T_e at the current references i_dq of T_ref (nan if no state).
+
+    The machine's state x is put at i_dq, its outputs into y_m: ``flux`` = 0, the state is
+    the current; ``flux`` = 1 (flux-map model), Newton's method with a finite-difference
+    Jacobian on ψ for i(ψ) = i_dq from the x it is given — 60 steps of three machine calls
+    (at x, x + h·e_d, x + h·e_q), then a last check.
+    """
     u_r[0] = T_ref
     u_r[1] = w
     u_r[2] = v_dc
     REF_KERNEL(0.0, e0, e0, u_r, pr, y_r)
-    if not machine_at(pm, flux, y_r[0], y_r[1], w, T_wind, x, e0, u_m, y_m):
-        return math.nan
-    return y_m[6]
+    i_d = y_r[0]
+    i_q = y_r[1]
+    u_m[0] = 0.0
+    u_m[1] = 0.0
+    u_m[2] = w
+    u_m[3] = T_wind
+    x[2] = 0.0
+    if flux == 0:
+        x[0] = i_d
+        x[1] = i_q
+    tol = 1e-10 * (1.0 + abs(i_d) + abs(i_q))
+    h = 1e-7  # Wb
+    r0 = r1 = a00 = a10 = 0.0
+    for k in range(3 * 60 + 1):
+        MACHINE_KERNEL(0.0, x, e0, u_m, pm, y_m)
+        if flux == 0:
+            return y_m[6]
+        j = k % 3
+        if j == 0:  # at x: the residual
+            r0 = y_m[2] - i_d
+            r1 = y_m[3] - i_q
+            if abs(r0) + abs(r1) < tol:
+                return y_m[6]
+            if k == 3 * 60:
+                break
+            x[0] += h
+        elif j == 1:  # at x + h·e_d
+            a00 = (y_m[2] - i_d - r0) / h
+            a10 = (y_m[3] - i_q - r1) / h
+            x[0] -= h
+            x[1] += h
+        else:  # at x + h·e_q: the Newton step
+            a01 = (y_m[2] - i_d - r0) / h
+            a11 = (y_m[3] - i_q - r1) / h
+            x[1] -= h
+            det = a00 * a11 - a01 * a10
+            if det == 0.0:
+                return math.nan
+            x[0] -= (a11 * r0 - a01 * r1) / det
+            x[1] -= (a00 * r1 - a10 * r0) / det
+    return y_m[6] if abs(r0) + abs(r1) < 1e3 * tol else math.nan
 
 
 def gear_at(pg, w, T_e, e0, u, y):
-    """Wheel torque T_w with T_L(w, T_w) = T_e (Illinois); y holds the gearbox outputs."""
+    """Wheel torque T_w with T_L(w, T_w) = T_e; y holds the gearbox outputs at it.
+
+    From a = k_g·T_e: a bracket [a, b] by doubling steps (T_L grows with T_w, at most 60),
+    Illinois steps (at most 100), then the root again for its outputs; c is the torque
+    the gearbox is called at.
+    """
     a = pg.k_g * T_e
-    u[0] = w
-    u[1] = a
-    GEAR_KERNEL(0.0, e0, e0, u, pg, y)
-    fa = y[0] - T_e
-    if fa == 0.0:
-        return a
-    step = -fa * pg.k_g
     b = a
-    fb = fa
-    for _ in range(60):  # bracket: T_L grows with T_w
-        b = a + step
-        u[1] = b
-        GEAR_KERNEL(0.0, e0, e0, u, pg, y)
-        fb = y[0] - T_e
-        if fb == 0.0 or fa * fb < 0.0:
-            break
-        step *= 2.0
+    c = a
+    fa = 0.0
+    fb = 0.0
+    step = 0.0
     side = 0
-    for _ in range(100):
-        if fb == 0.0 or abs(b - a) <= 1e-13 * (abs(a) + abs(b)):
-            break
-        c = b - fb * (b - a) / (fb - fa)
+    n = 0
+    stage = 0  # the call at: 0 a, 1 a bracket's end, 2 an Illinois step, 3 the root
+    u[0] = w
+    while True:
         u[1] = c
         GEAR_KERNEL(0.0, e0, e0, u, pg, y)
-        fc = y[0] - T_e
-        if fc * fb < 0.0:
-            a = b
-            fa = fb
-            side = 0
+        if stage == 3:
+            return c
+        f = y[0] - T_e
+        if stage == 0:
+            fa = f
+            if fa == 0.0:
+                return a
+            step = -fa * pg.k_g
+            stage = 1
+        elif stage == 1:
+            b = c
+            fb = f
+            n += 1
+            if fb == 0.0 or fa * fb < 0.0 or n == 60:
+                stage = 2
+                n = 0
+            else:
+                step *= 2.0
         else:
-            if side == 1:
-                fa *= 0.5
-            side = 1
-        b = c
-        fb = fc
-    u[1] = b
-    GEAR_KERNEL(0.0, e0, e0, u, pg, y)
-    return b
-
-
-def solve_point(T, w, T_sat, pr, pm, flux, pi, pg, v_dc, T_wind, n_theta, x, e0, u_r, y_r,
-                u_m, y_m, u_i, y_i, u_g, y_g, out):
-    """Operating point of torque T [N·m] at speed w [rad/s] into ``out`` (see FIELDS)."""
-    for k in range(out.shape[0]):
-        out[k] = math.nan
-    sat = math.isinf(T)  # ±inf: the point of the saturated reference ±T_sat
-    tol = 1e-9 * max(abs(T), 1.0) if not sat else 0.0
-    # --- torque reference: Illinois on T_ref in [0, ±T_sat] ------------------------------
-    a = 0.0
-    fa = torque_at(pr, pm, flux, 0.0, w, v_dc, T_wind, x, e0, u_r, y_r, u_m, y_m) - T
-    b = T_sat if T >= 0.0 else -T_sat
-    fb = torque_at(pr, pm, flux, b, w, v_dc, T_wind, x, e0, u_r, y_r, u_m, y_m) - T
-    if math.isnan(fa) or (math.isnan(fb) and not sat):
-        out[F_STATUS] = NO_STATE
-        return
-    if sat:
-        fb = 0.0
-    elif abs(fa) <= tol:
-        b = 0.0
-        fb = fa
-    elif fa * fb > 0.0 and abs(fb) > tol:
-        out[F_STATUS] = BEYOND_TORQUE
-        return
-    side = 0
-    for _ in range(100):
-        if abs(fb) <= tol or abs(b - a) <= 1e-13 * T_sat:
-            break
-        c = b - fb * (b - a) / (fb - fa)
-        fc = torque_at(pr, pm, flux, c, w, v_dc, T_wind, x, e0, u_r, y_r, u_m, y_m) - T
-        if math.isnan(fc):
-            out[F_STATUS] = NO_STATE
-            return
-        if fc * fb < 0.0:
-            a = b
-            fa = fb
-            side = 0
+            if f * fb < 0.0:
+                a = b
+                fa = fb
+                side = 0
+            else:
+                if side == 1:
+                    fa *= 0.5
+                side = 1
+            b = c
+            fb = f
+            n += 1
+        if stage == 1:
+            c = a + step
+        elif fb == 0.0 or abs(b - a) <= 1e-13 * (abs(a) + abs(b)) or n == 100:
+            stage = 3
+            c = b
         else:
-            if side == 1:
-                fa *= 0.5
-            side = 1
-        b = c
-        fb = fc
-    T_e = torque_at(pr, pm, flux, b, w, v_dc, T_wind, x, e0, u_r, y_r, u_m, y_m)
-    i_d = y_r[0]
-    i_q = y_r[1]
-    R = stator_resistance(u_m, pm)
-    w_e = pm.p * w
-    v_d = R * i_d - w_e * y_m[5]
-    v_q = R * i_q + w_e * y_m[4]
-    out[0] = b
-    out[1] = i_d
-    out[2] = i_q
-    out[3] = y_m[4]
-    out[4] = y_m[5]
-    out[5] = math.sqrt(v_d * v_d + v_q * v_q)
-    out[6] = T_e
-    out[7] = y_m[8]
-    out[8] = y_m[9]
-    # --- inverter: mean over an electrical period -----------------------------------------
-    p_cond = 0.0
-    p_sw = 0.0
-    limited = False
-    for k in range(n_theta):
-        th = TWO_PI * (k + 0.5) / n_theta
-        va, vb = inv_park(v_d, v_q, th)
-        ia, ib = inv_park(i_d, i_q, th)
-        u_i[0] = va
-        u_i[1] = vb
-        u_i[2] = v_dc
-        u_i[3] = ia
-        u_i[4] = ib
-        average_output(0.0, e0, e0, u_i, pi, y_i)
-        if abs(y_i[0] - va) + abs(y_i[1] - vb) > 1e-9 * (abs(va) + abs(vb)):
-            limited = True
-        p_cond += y_i[4]
-        p_sw += y_i[5]
-    out[9] = p_cond / n_theta
-    out[10] = p_sw / n_theta
-    # --- gearbox ---------------------------------------------------------------------------
-    out[11] = gear_at(pg, w, T_e, e0, u_g, y_g)
-    out[12] = y_g[2]
-    out[F_STATUS] = VOLTAGE_LIMIT if limited else OK
+            c = b - fb * (b - a) / (fb - fa)
 
 
 def solve_points(T_arr, w_arr, T_sat, pr, pm, flux, pi, pg, v_dc, T_wind, n_theta, x, e0,
                  u_r, y_r, u_m, y_m, u_i, y_i, u_g, y_g, res):
-    """Operating points of (T_arr[k], w_arr[k]) into res[k, :]."""
+    """Operating points of torque T_arr[k] [N·m] at speed w_arr[k] [rad/s] into res[k, :]
+    (see FIELDS)."""
     for k in range(T_arr.shape[0]):
-        solve_point(T_arr[k], w_arr[k], T_sat, pr, pm, flux, pi, pg, v_dc, T_wind, n_theta,
-                    x, e0, u_r, y_r, u_m, y_m, u_i, y_i, u_g, y_g, res[k])
+        T = T_arr[k]
+        w = w_arr[k]
+        out = res[k]
+        for q in range(out.shape[0]):
+            out[q] = math.nan
+        sat = math.isinf(T)  # ±inf: the point of the saturated reference ±T_sat
+        tol = 1e-9 * max(abs(T), 1.0) if not sat else 0.0
+        # --- torque reference: Illinois on T_ref in [0, ±T_sat] --------------------------
+        # torque_at at: 0 (stage 0), ±T_sat (1), the Illinois steps (2, at most 100), the
+        # root again for its outputs (3)
+        a = 0.0
+        b = T_sat if T >= 0.0 else -T_sat
+        c = 0.0
+        fa = 0.0
+        fb = 0.0
+        side = 0
+        n = 0
+        stage = 0
+        status = OK
+        T_e = 0.0
+        while True:
+            f = torque_at(pr, pm, flux, c, w, v_dc, T_wind, x, e0, u_r, y_r, u_m, y_m)
+            if stage == 3:
+                T_e = f
+                break
+            if stage == 0:
+                fa = f - T
+                stage = 1
+                c = b
+                continue
+            if stage == 1:
+                fb = f - T
+                if math.isnan(fa) or (math.isnan(fb) and not sat):
+                    status = NO_STATE
+                    break
+                if sat:
+                    fb = 0.0
+                elif abs(fa) <= tol:
+                    b = 0.0
+                    fb = fa
+                elif fa * fb > 0.0 and abs(fb) > tol:
+                    status = BEYOND_TORQUE
+                    break
+            else:
+                fc = f - T
+                if math.isnan(fc):
+                    status = NO_STATE
+                    break
+                if fc * fb < 0.0:
+                    a = b
+                    fa = fb
+                    side = 0
+                else:
+                    if side == 1:
+                        fa *= 0.5
+                    side = 1
+                b = c
+                fb = fc
+                n += 1
+            if n == 100 or abs(fb) <= tol or abs(b - a) <= 1e-13 * T_sat:
+                stage = 3
+                c = b
+            else:
+                stage = 2
+                c = b - fb * (b - a) / (fb - fa)
+        if status != OK:
+            out[F_STATUS] = status
+            continue
+        i_d = y_r[0]
+        i_q = y_r[1]
+        R = stator_resistance(u_m, pm)
+        w_e = pm.p * w
+        v_d = R * i_d - w_e * y_m[5]
+        v_q = R * i_q + w_e * y_m[4]
+        out[0] = b
+        out[1] = i_d
+        out[2] = i_q
+        out[3] = y_m[4]
+        out[4] = y_m[5]
+        out[5] = math.sqrt(v_d * v_d + v_q * v_q)
+        out[6] = T_e
+        out[7] = y_m[8]
+        out[8] = y_m[9]
+        # --- inverter: mean over an electrical period -------------------------------------
+        p_cond = 0.0
+        p_sw = 0.0
+        limited = False
+        for q in range(n_theta):
+            th = TWO_PI * (q + 0.5) / n_theta
+            va, vb = inv_park(v_d, v_q, th)
+            ia, ib = inv_park(i_d, i_q, th)
+            u_i[0] = va
+            u_i[1] = vb
+            u_i[2] = v_dc
+            u_i[3] = ia
+            u_i[4] = ib
+            average_output(0.0, e0, e0, u_i, pi, y_i)
+            if abs(y_i[0] - va) + abs(y_i[1] - vb) > 1e-9 * (abs(va) + abs(vb)):
+                limited = True
+            p_cond += y_i[4]
+            p_sw += y_i[5]
+        out[9] = p_cond / n_theta
+        out[10] = p_sw / n_theta
+        # --- gearbox -----------------------------------------------------------------------
+        out[11] = gear_at(pg, w, T_e, e0, u_g, y_g)
+        out[12] = y_g[2]
+        out[F_STATUS] = VOLTAGE_LIMIT if limited else OK
 
 
-SOLVER = ("machine_at", "torque_at", "gear_at", "solve_point", "solve_points")
+SOLVER = ("torque_at", "gear_at", "solve_points")
 KERNELS = ("REF_KERNEL", "MACHINE_KERNEL", "GEAR_KERNEL")
 
 
@@ -275,7 +319,8 @@ def _compiled_module(kernels: dict[str, Any]) -> types.ModuleType:
     numba ``cache=True`` and the kernels bound (the hash covers the kernels' sources)."""
     import numba
 
-    from blocksim.backends.numba_backend import cache_dir, jit_tree
+    from blocksim.backends.numba.cache import cache_dir
+    from blocksim.backends.numba.jit import Jit
 
     text = Path(__file__).read_text()
     h = hashlib.sha256(text.encode())
@@ -310,26 +355,27 @@ def _compiled_module(kernels: dict[str, Any]) -> types.ModuleType:
         sys.modules[name] = mod
         exec(compile(text, f"<{name}>", "exec"), vars(mod))
     g = vars(mod)
-    for n in KERNELS:
-        g[n] = jit_tree(kernels[n])
-    for n in ("average_output", "stator_resistance", "inv_park"):
-        g[n] = jit_tree(g[n])
+    # called from compiled code only: no CPython wrappers (a wrapper that unboxes the
+    # records costs about as much to compile as the function), except solve_points'
+    jit = Jit(python_callable=False)
+    for n in (*KERNELS, "average_output", "stator_resistance", "inv_park"):
+        g[n] = jit.tree(kernels[n] if n in KERNELS else g[n])
     for n in SOLVER:
-        g[n] = numba.njit(cache=path is not None, error_model="numpy", _nrt=False)(g[n])
+        inner = n != "solve_points"
+        g[n] = numba.njit(cache=path is not None, error_model="numpy", _nrt=False,
+                          no_cpython_wrapper=inner, no_cfunc_wrapper=inner)(g[n])
     return mod
 
 
 def bind(kernels: dict[str, Any], compiled: bool) -> types.SimpleNamespace:
-    """The solver functions with ``kernels`` (REF_KERNEL, MACHINE_KERNEL, GEAR_KERNEL) bound:
-    numba-compiled (disk-cached) or plain Python clones with their own globals."""
+    """``solve_points`` with ``kernels`` (REF_KERNEL, MACHINE_KERNEL, GEAR_KERNEL) bound:
+    numba-compiled (disk-cached) or a plain Python clone with its own globals."""
     if compiled:
-        mod = _compiled_module(kernels)
-        return types.SimpleNamespace(**{n: getattr(mod, n) for n in SOLVER})
+        return types.SimpleNamespace(solve_points=_compiled_module(kernels).solve_points)
     g = dict(globals())
     g.update(kernels)
-    clones = {n: types.FunctionType(g[n].__code__, g, n) for n in SOLVER}
-    g.update(clones)
-    return types.SimpleNamespace(**clones)
+    g.update({n: types.FunctionType(g[n].__code__, g, n) for n in SOLVER})
+    return types.SimpleNamespace(solve_points=g["solve_points"])
 
 
 def workspace(psi0: tuple[float, float]) -> tuple[np.ndarray, ...]:

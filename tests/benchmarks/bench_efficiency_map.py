@@ -24,6 +24,7 @@ ROOT = Path(__file__).parents[2]
 CHILD = r"""
 import json, math, time
 t0 = time.perf_counter()
+c0 = time.process_time()
 from blocksim.blocks.control.efficiency_map import build_efficiency_map, load_drive
 from blocksim.blocks.control.torque_allocation import TorqueAllocation
 t1 = time.perf_counter()
@@ -43,7 +44,8 @@ TorqueAllocation("a4", TorqueAllocation.Params(n=4, map=path, Ts=1e-3, axle=[0, 
                  front_share=[0.3, 0.7], disconnect=[True, True, False, False])).record()
 t5 = time.perf_counter()
 print(json.dumps({{"imports": t1 - t0, "drive": t2 - t1, "map": t3 - t2,
-                  "table2": t4 - t3, "table4": t5 - t4, "total": t5 - t1}}))
+                  "table2": t4 - t3, "table4": t5 - t4, "total": t5 - t1,
+                  "cpu": time.process_time() - c0}}))
 """
 
 
@@ -60,10 +62,12 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as tmp:
         rows = [("cold (compiles)", child(cache, tmp)), ("warm (disk cache)", child(cache, tmp))]
     print(f"{'process':<20}{'imports':>9}{'drive':>8}{'map':>8}{'2 motors':>10}"
-          f"{'4 motors':>10}{'total':>8}   (s)")
+          f"{'4 motors':>10}{'total':>8}{'CPU':>8}   (s)")
     for name, r in rows:
         print(f"{name:<20}{r['imports']:9.2f}{r['drive']:8.2f}{r['map']:8.2f}"
-              f"{r['table2']:10.2f}{r['table4']:10.2f}{r['total']:8.2f}")
+              f"{r['table2']:10.2f}{r['table4']:10.2f}{r['total']:8.2f}{r['cpu']:8.2f}")
+    print("total: wall from the imports' end to the tables' end; CPU: the process's CPU time "
+          "from its start (imports included)")
     print("target: map + tables for one drive < 10 s "
           + ("(met)" if rows[0][1]["total"] < 10 else "(NOT met cold)"))
 
