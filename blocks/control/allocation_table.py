@@ -33,8 +33,9 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -63,11 +64,15 @@ class MotorLoss:
         return cls(m.w, m.T, m.tables["P_loss"] + m.tables["P_gear"], m.T_max, m.T_min,
                    m.k_g, str(path))
 
-    def loss(self, w: np.ndarray, T: np.ndarray) -> np.ndarray:
-        """Bilinear interpolation of the loss, clamped to the grid (as kernels.interp2)."""
+    @cached_property
+    def _interpolator(self) -> Any:
         from scipy.interpolate import RegularGridInterpolator
 
-        f = RegularGridInterpolator((self.w, self.T), self.P)
+        return RegularGridInterpolator((self.w, self.T), self.P)
+
+    def loss(self, w: np.ndarray, T: np.ndarray) -> np.ndarray:
+        """Bilinear interpolation of the loss, clamped to the grid (as kernels.interp2)."""
+        f = self._interpolator
         w = np.clip(np.asarray(w, float), self.w[0], self.w[-1])
         T = np.clip(np.asarray(T, float), self.T[0], self.T[-1])
         w, T = np.broadcast_arrays(w, T)

@@ -356,14 +356,14 @@ def _compiled_module(kernels: dict[str, Any]) -> types.ModuleType:
         exec(compile(text, f"<{name}>", "exec"), vars(mod))
     g = vars(mod)
     # called from compiled code only: no CPython wrappers (a wrapper that unboxes the
-    # records costs about as much to compile as the function), except solve_points'
+    # records costs about as much to compile as the function), except solve_points'; no
+    # cfunc wrappers
     jit = Jit(python_callable=False)
     for n in (*KERNELS, "average_output", "stator_resistance", "inv_park"):
         g[n] = jit.tree(kernels[n] if n in KERNELS else g[n])
     for n in SOLVER:
-        inner = n != "solve_points"
         g[n] = numba.njit(cache=path is not None, error_model="numpy", _nrt=False,
-                          no_cpython_wrapper=inner, no_cfunc_wrapper=inner)(g[n])
+                          no_cpython_wrapper=n != "solve_points", no_cfunc_wrapper=True)(g[n])
     return mod
 
 
