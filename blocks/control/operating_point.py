@@ -41,6 +41,8 @@ from blocksim.blocks.electrical.pmsm import stator_resistance
 from blocksim.blocks.electrical.transforms import inv_park
 
 TWO_PI = 2.0 * math.pi
+#: flux step of the finite-difference Jacobian of the flux-map machine [Wb]
+H_PSI = 1e-7
 
 #: fields of a point, in this order
 FIELDS = ("T_ref", "i_d", "i_q", "psi_d", "psi_q", "v", "T_e", "P_cu", "P_fe", "P_cond",
@@ -64,61 +66,6 @@ GEAR_KERNEL: Any = None
 # call sites and the depth, not with the arithmetic. So each kernel has one call site,
 # and the point's steps are written out in solve_points (docs/benchmarks.md).
 # ---------------------------------------------------------------------------------------
-def torque_at(pr, pm, flux, T_ref, w, v_dc, T_wind, x, e0, u_r, y_r, u_m, y_m):
-    """Machine torque T_e at the current references i_dq of T_ref (nan if no state).
-
-    The machine's state x is put at i_dq, its outputs into y_m: ``flux`` = 0, the state is
-    the current; ``flux`` = 1 (flux-map model), Newton's method with a finite-difference
-    Jacobian on ψ for i(ψ) = i_dq from the x it is given — 60 steps of three machine calls
-    (at x, x + h·e_d, x + h·e_q), then a last check.
-    """
-    u_r[0] = T_ref
-    u_r[1] = w
-    u_r[2] = v_dc
-    REF_KERNEL(0.0, e0, e0, u_r, pr, y_r)
-    i_d = y_r[0]
-    i_q = y_r[1]
-    u_m[0] = 0.0
-    u_m[1] = 0.0
-    u_m[2] = w
-    u_m[3] = T_wind
-    x[2] = 0.0
-    if flux == 0:
-        x[0] = i_d
-        x[1] = i_q
-    tol = 1e-10 * (1.0 + abs(i_d) + abs(i_q))
-    h = 1e-7  # Wb
-    r0 = r1 = a00 = a10 = 0.0
-    for k in range(3 * 60 + 1):
-        MACHINE_KERNEL(0.0, x, e0, u_m, pm, y_m)
-        if flux == 0:
-            return y_m[6]
-        j = k % 3
-        if j == 0:  # at x: the residual
-            r0 = y_m[2] - i_d
-            r1 = y_m[3] - i_q
-            if abs(r0) + abs(r1) < tol:
-                return y_m[6]
-            if k == 3 * 60:
-                break
-            x[0] += h
-        elif j == 1:  # at x + h·e_d
-            a00 = (y_m[2] - i_d - r0) / h
-            a10 = (y_m[3] - i_q - r1) / h
-            x[0] -= h
-            x[1] += h
-        else:  # at x + h·e_q: the Newton step
-            a01 = (y_m[2] - i_d - r0) / h
-            a11 = (y_m[3] - i_q - r1) / h
-            x[1] -= h
-            det = a00 * a11 - a01 * a10
-            if det == 0.0:
-                return math.nan
-            x[0] -= (a11 * r0 - a01 * r1) / det
-            x[1] -= (a00 * r1 - a10 * r0) / det
-    return y_m[6] if abs(r0) + abs(r1) < 1e3 * tol else math.nan
-
-
 def gear_at(pg, w, T_e, e0, u, y):
     """Wheel torque T_w with T_L(w, T_w) = T_e; y holds the gearbox outputs at it.
 
@@ -181,7 +128,7 @@ def gear_at(pg, w, T_e, e0, u, y):
 def solve_points(T_arr, w_arr, T_sat, pr, pm, flux, pi, pg, v_dc, T_wind, n_theta, x, e0,
                  u_r, y_r, u_m, y_m, u_i, y_i, u_g, y_g, res):
     """Operating points of torque T_arr[k] [N·m] at speed w_arr[k] [rad/s] into res[k, :]
-    (see FIELDS)."""
+    (see FIELDS and the module docstring; the scratch arrays as :func:`workspace` makes)."""
     for k in range(T_arr.shape[0]):
         T = T_arr[k]
         w = w_arr[k]
@@ -191,7 +138,7 @@ def solve_points(T_arr, w_arr, T_sat, pr, pm, flux, pi, pg, v_dc, T_wind, n_thet
         sat = math.isinf(T)  # ±inf: the point of the saturated reference ±T_sat
         tol = 1e-9 * max(abs(T), 1.0) if not sat else 0.0
         # --- torque reference: Illinois on T_ref in [0, ±T_sat] --------------------------
-        # torque_at at: 0 (stage 0), ±T_sat (1), the Illinois steps (2, at most 100), the
+        # T_e(T_ref) at: 0 (stage 0), ±T_sat (1), the Illinois steps (2, at most 100), the
         # root again for its outputs (3)
         a = 0.0
         b = T_sat if T >= 0.0 else -T_sat
@@ -204,7 +151,58 @@ def solve_points(T_arr, w_arr, T_sat, pr, pm, flux, pi, pg, v_dc, T_wind, n_thet
         status = OK
         T_e = 0.0
         while True:
-            f = torque_at(pr, pm, flux, c, w, v_dc, T_wind, x, e0, u_r, y_r, u_m, y_m)
+            # f = T_e at the references i_dq of T_ref = c, the machine's state x at i_dq
+            # (nan if none): flux = 0, x is the current; flux = 1 (flux-map model),
+            # Newton's method on ψ for i(ψ) = i_dq from the last x, 60 steps of three
+            # machine calls (at x, x + h·e_d, x + h·e_q) and a last check
+            u_r[0] = c
+            u_r[1] = w
+            u_r[2] = v_dc
+            REF_KERNEL(0.0, e0, e0, u_r, pr, y_r)
+            i_d = y_r[0]
+            i_q = y_r[1]
+            u_m[0] = 0.0
+            u_m[1] = 0.0
+            u_m[2] = w
+            u_m[3] = T_wind
+            x[2] = 0.0
+            if flux == 0:
+                x[0] = i_d
+                x[1] = i_q
+            tol_i = 1e-10 * (1.0 + abs(i_d) + abs(i_q))
+            f = math.nan
+            r0 = r1 = a00 = a10 = 0.0
+            for q in range(3 * 60 + 1):
+                MACHINE_KERNEL(0.0, x, e0, u_m, pm, y_m)
+                if flux == 0:
+                    f = y_m[6]
+                    break
+                j = q % 3
+                if j == 0:  # at x: the residual
+                    r0 = y_m[2] - i_d
+                    r1 = y_m[3] - i_q
+                    if abs(r0) + abs(r1) < tol_i:
+                        f = y_m[6]
+                        break
+                    if q == 3 * 60:
+                        if abs(r0) + abs(r1) < 1e3 * tol_i:
+                            f = y_m[6]
+                        break
+                    x[0] += H_PSI
+                elif j == 1:  # at x + h·e_d
+                    a00 = (y_m[2] - i_d - r0) / H_PSI
+                    a10 = (y_m[3] - i_q - r1) / H_PSI
+                    x[0] -= H_PSI
+                    x[1] += H_PSI
+                else:  # at x + h·e_q: the Newton step
+                    a01 = (y_m[2] - i_d - r0) / H_PSI
+                    a11 = (y_m[3] - i_q - r1) / H_PSI
+                    x[1] -= H_PSI
+                    det = a00 * a11 - a01 * a10
+                    if det == 0.0:
+                        break
+                    x[0] -= (a11 * r0 - a01 * r1) / det
+                    x[1] -= (a00 * r1 - a10 * r0) / det
             if stage == 3:
                 T_e = f
                 break
@@ -292,7 +290,7 @@ def solve_points(T_arr, w_arr, T_sat, pr, pm, flux, pi, pg, v_dc, T_wind, n_thet
         out[F_STATUS] = VOLTAGE_LIMIT if limited else OK
 
 
-SOLVER = ("torque_at", "gear_at", "solve_points")
+SOLVER = ("gear_at", "solve_points")
 KERNELS = ("REF_KERNEL", "MACHINE_KERNEL", "GEAR_KERNEL")
 
 
