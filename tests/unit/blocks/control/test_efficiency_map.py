@@ -14,6 +14,7 @@ import pytest
 
 from blocksim.blocks.control import efficiency_map as E
 from blocksim.blocks.control.mtpa import capability_curve
+from blocksim.blocks.control.operating_point import BEYOND_TORQUE
 from blocksim.blocks.core.lookup import load_table_2d
 from blocksim.blocks.thermal.losses import ALPHA_CU
 
@@ -46,6 +47,32 @@ def test_compiled_solver_equals_the_python_one(drive):
         np.testing.assert_allclose(a[name], b[name], rtol=1e-10, atol=1e-9, err_msg=name)
     assert np.all(a["status"] == E.OK)
     np.testing.assert_allclose(a["T_e"], T, atol=1e-7)
+
+
+def test_both_solvers_agree_on_every_kind_of_point_and_the_gear_torque_is_a_root(drive):
+    """Compiled and plain-Python solver (the same functions) at points of every status: the
+    flux-map machine, its references with the whole voltage (the inverter limits them in
+    field weakening) and the constant-parameter machine with a gearbox loss map; the wheel
+    torque solves the gearbox kernel's T_L(w, T_w) = T_e."""
+    lin = E.load_drive(DRIVE, {**LINEAR, "gear.loss": "map", "gear.map_w": [0.0, 1000.0],
+                               "gear.map_T": [0.0, 300.0],
+                               "gear.map_loss": [[0.2, 1.0], [0.5, 2.5]]})
+    full_voltage = E.load_drive(DRIVE, {"references.voltage_margin": 1.0})
+    T = np.array([0.0, 60.0, -40.0, np.inf, -np.inf, 1e4, 100.0, -150.0])
+    w = np.array([0.0, 300.0, 600.0, 900.0, 900.0, 200.0, 150.0, 50.0])
+    seen = set()
+    for d in (drive, lin, full_voltage):
+        a = E.operating_points(d, T, w, compiled=True)
+        b = E.operating_points(d, T, w, compiled=False)
+        for name in E.FIELDS:
+            np.testing.assert_allclose(a[name], b[name], rtol=1e-12, atol=1e-12, err_msg=name)
+        seen |= set(a["status"].astype(int))
+        y = np.zeros(3)
+        for k in np.flatnonzero(a["status"] != BEYOND_TORQUE):
+            d.gear_kernel(0.0, None, None, np.array([w[k], a["T_w"][k]]), d.gear_record, y)
+            assert abs(y[0] - a["T_e"][k]) <= 1e-9 * max(abs(a["T_e"][k]), 1.0)
+            assert y[2] == a["P_gear"][k]
+    assert seen == {E.OK, BEYOND_TORQUE, E.VOLTAGE_LIMIT}
 
 
 def test_powers_balance_and_efficiency_is_a_fraction(ref_map):
