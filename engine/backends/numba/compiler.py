@@ -288,12 +288,18 @@ class Compiler:
                 if is_linked:
                     mod.link_in(units[i].library._get_module_for_linking().clone())
             entries = set(codegen.FIXED_ENTRIES + codegen.VARIABLE_ENTRIES)
-            for fn in mod.functions:  # the loop's own entries stay visible, nothing else
+            # the loop's own entries stay visible, nothing else; what was linked in is
+            # renamed for this loop: with the names of the units' functions and helpers
+            # kept, a unit compiled after a loop that linked the same helper called a
+            # wrong address (cycle_energy_udds_detailed linked whole, then a coupling)
+            for fn in mod.functions:
                 if not fn.is_declaration and fn.name not in entries:
                     fn.linkage = llvm.Linkage.internal
+                    fn.name = f"{fn.name}.{key}"
             for gv in mod.global_variables:
                 if not gv.is_declaration:
                     gv.linkage = llvm.Linkage.internal
+                    gv.name = f"{gv.name}.{key}"
             mod.verify()
             lib = self._codegen().create_library(f"blocksim_loop_{key}")
             lib.enable_object_caching()
@@ -324,12 +330,13 @@ class Compiler:
     _codegen_hash: str | None = None
 
     def _codegen_source(self) -> str:
-        """Hash of the code generator's own source files (a change there is a new key)."""
+        """Hash of the code generator's own source files and of this module (which links
+        and renames the loop's code): a change there is a new key."""
         if self._codegen_hash is None:
             from . import program as program_module
 
             h = hashlib.sha256()
-            for mod in (codegen, program_module):
+            for mod in (codegen, program_module, sys.modules[__name__]):
                 h.update(Path(mod.__file__ or "").read_bytes())
             self._codegen_hash = h.hexdigest()
         return self._codegen_hash

@@ -204,6 +204,41 @@ def test_a_long_run_links_every_unit_and_gives_the_same_results(monkeypatch):
     same(blocksim.run(d, backend="python"), linked)
 
 
+def _driver_on_a_cycle(cycle: str) -> dict:
+    return {"blocksim": 1,
+            "blocks": {"v": {"type": "sources.ramp", "params": {"slope": 0.5}},
+                       "drv": {"type": "vehicle.driver_cycle",
+                               "params": {"file": cycle, "m": 1500.0, "C_r": 0.01,
+                                          "C_d": 0.3, "A_f": 2.2, "F_drive_max": 4000.0,
+                                          "P_drive_max": 8.0e4, "F_brake_max": 9000.0,
+                                          "Ts": 1e-2}}},
+            "connections": ["v.y -> drv.v"],
+            "solver": {"method": "rk4", "step": 1e-3, "t_end": 0.5},
+            "log": {"interval": 0.05}}
+
+
+def test_a_unit_compiled_after_a_loop_that_linked_its_helper_runs(tmp_path, monkeypatch):
+    """A loop that links every unit links their helpers too (``cycle_command`` of the
+    drivers); a unit compiled afterwards that calls the same helper must not be bound to
+    the loop's private copy (it was: a segmentation fault). Cycles of new lengths make
+    new units."""
+    from blocksim.backends.numba import units
+
+    files = []
+    for n in (29, 31):
+        t = np.arange(n, dtype=float)
+        path = tmp_path / f"cycle_{n}.csv"
+        np.savetxt(path, np.c_[t, 5.0 + np.sin(t / 4.0)], delimiter=",",
+                   header="time (s),speed (m/s)", comments="")
+        files.append(str(path))
+    monkeypatch.setattr(units, "LINK_ALL_STEPS", 100)  # the first run links every unit
+    first = blocksim.run(_driver_on_a_cycle(files[0]), backend="numba")
+    monkeypatch.setattr(units, "LINK_ALL_STEPS", 10**12)
+    second = blocksim.run(_driver_on_a_cycle(files[1]), backend="numba")
+    same(blocksim.run(_driver_on_a_cycle(files[1]), backend="python"), second)
+    same(blocksim.run(_driver_on_a_cycle(files[0]), backend="python"), first)
+
+
 # --- failures ---------------------------------------------------------------------------
 def _raising_output(t, x, z, u, p, y):
     if u[0] > 0.5:
