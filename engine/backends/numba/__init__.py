@@ -19,22 +19,38 @@ One job per module:
 
 from __future__ import annotations
 
+import importlib
 import warnings
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from ...plan import Plan
-from ...solvers import SOLVERS
-from .compiler import CompileFailed, Compiler, NotCompilable, Notify, get_compiler
-from .jit import jit_tree
-from .runtime import CompiledRunner
+if TYPE_CHECKING:
+    from ...plan import Plan
+    from .compiler import CompileFailed, Compiler, NotCompilable, Notify, get_compiler
+    from .jit import jit_tree
+    from .runtime import CompiledRunner
 
-__all__ = ["CompileFailed", "CompiledRunner", "Compiler", "NotCompilable", "jit_tree",
-           "prepare", "select"]
+__all__ = ["CompileFailed", "CompiledRunner", "Compiler", "NotCompilable", "get_compiler",
+           "jit_tree", "prepare", "select"]
+
+#: names imported on first use (the compile helper process imports this package but
+#: needs none of the planning machinery behind them)
+_LAZY = {"CompileFailed": "compiler", "Compiler": "compiler", "NotCompilable": "compiler",
+         "get_compiler": "compiler", "jit_tree": "jit", "CompiledRunner": "runtime"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def prepare(plan: Plan, method: str, notify: Notify | None = None) -> CompiledRunner:
     """The compiled runner of ``plan`` for solver ``method`` (compiled or loaded)."""
     from numba.core.errors import NumbaWarning
+
+    from ...solvers import SOLVERS
+    from .compiler import get_compiler
+    from .runtime import CompiledRunner
 
     tab = SOLVERS[method].tableau
     with warnings.catch_warnings():
@@ -52,6 +68,8 @@ def select(plan: Plan, method: str, backend: str, notify: Notify | None = None
     python backend, warning with the block's name.
     """
     from ...errors import BlocksimError
+    from ...solvers import SOLVERS
+    from .compiler import CompileFailed, NotCompilable
 
     variable = not SOLVERS[method].fixed_step
     runner: Any = None

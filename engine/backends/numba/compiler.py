@@ -35,7 +35,7 @@ from .cache import DiskCache
 from .intrinsics import make_view
 from .jit import Jit
 from .program import Program, RecordError, program
-from .units import UnitSpec, compile_unit, link_all
+from .units import UnitSpec, compile_and_store, link_all, short_message
 
 
 class NotCompilable(Exception):
@@ -142,38 +142,41 @@ class Compiler:
             try:
                 lib, name = self.compile_unit(spec, key)
             except Exception as exc:  # numba raises many kinds
-                raise self._not_compilable(prog, index, _short(exc)) from None
+                raise self._not_compilable(prog, index, short_message(exc)) from None
         unit = CompiledUnit(lib, name, lib.get_pointer_to_function(name))
         self._units[key] = unit
         return unit
 
     def compile_unit(self, spec: UnitSpec, key: str) -> tuple[Any, str]:
         """Compile a unit and store it in the disk cache (a failure is remembered there)."""
-        try:
-            cres = compile_unit(spec, key, self.jit, self.view)
-        except Exception as exc:
-            self.disk.remember_failure(key, _short(exc))
-            raise
-        lib, name = cres.library, cres.fndesc.llvm_func_name
+        lib, name = compile_and_store(spec, key, self.jit, self.view, self.disk)
         self.stats.units_compiled += 1
-        if not getattr(lib, "has_dynamic_globals", False):
-            self.disk.store("units", key, (lib.serialize_using_object_code(), name))
         return lib, name
 
-    def units_of(self, prog: Program, needed: list[int]) -> dict[int, CompiledUnit]:
-        """The units ``needed``; when there are enough to compile, a helper process
-        compiles some of them at once (on a machine with 2 cores), each process taking
-        the next unit of one list, largest first (:mod:`.parallel`)."""
+    def units_of(self, prog: Program, needed: list[int], first: list[int] | None = None,
+                 then: Callable[[dict[int, CompiledUnit]], Any] | None = None
+                 ) -> tuple[dict[int, CompiledUnit], Any]:
+        """The units ``needed``, and what ``then`` returned. When there are enough to
+        compile, a helper process compiles some of them at once (on a machine with 2
+        cores), each process taking the next unit of one list, largest first
+        (:mod:`.parallel`). This process gets the units ``first`` itself, before the
+        others, and calls ``then`` with them (the loop, which needs only its linked
+        units, compiles there while the helper goes on with the large ones)."""
+        mine = set(first or ())
         todo = [i for i in needed if self._unit_key(prog, i) not in self._units
                 and not self.disk.has("units", self._unit_key(prog, i))
                 and self.disk.failure(self._unit_key(prog, i)) is None]
-        todo, shared = parallel.order(prog, todo)
+        todo, shared = parallel.order(prog, [i for i in todo if i not in mine])
         helper = parallel.start(self.disk, [(self._unit_key(prog, i), prog.units[i])
                                             for i in shared]) if shared else None
         out: dict[int, CompiledUnit] = {}
         theirs_allowed = set(shared)
         theirs: list[str] = []
+        result = None
         try:
+            out.update({i: self.unit(prog, i) for i in first or ()})
+            if then is not None:
+                result = then(out)
             for i in todo:
                 key = self._unit_key(prog, i)
                 if helper is None or i not in theirs_allowed or helper.claim(key):
@@ -184,7 +187,7 @@ class Compiler:
             if helper is not None:
                 helper.wait_for(self.disk, theirs)
         out.update({i: self.unit(prog, i) for i in needed if i not in out})
-        return out
+        return out, result
 
     def _unit_key(self, prog: Program, index: int) -> str:
         return self.unit_key(prog.units[index]) + self._target_key()
@@ -240,8 +243,8 @@ class Compiler:
             if compiling and notify is not None:
                 notify("start", 0.0)
             try:
-                units = self.units_of(prog, needed)
                 if state is not None:
+                    units, _ = self.units_of(prog, needed)
                     lib_state, sites, groups = state
                     lib = self._codegen().unserialize_library(lib_state)
                     self.stats.loops_loaded += 1
@@ -250,7 +253,17 @@ class Compiler:
                     gen = codegen.Codegen(prog, tab, keys, linked, slots)
                     text = gen.text(variable)
                     sites, groups = gen.sites, gen.groups
-                    lib = self._compile_loop(key, text, units, linked, keys)
+
+                    def compile_loop(got: dict[int, CompiledUnit]) -> Any:
+                        return self._compile_loop(key, text, got, linked, keys)
+
+                    # the loop needs its linked units only: with some called, it compiles
+                    # right after them, while the helper compiles the large ones
+                    first = [i for i in needed if linked[i]] if not all(linked) else None
+                    units, lib = self.units_of(prog, needed, first,
+                                               compile_loop if first is not None else None)
+                    if first is None:
+                        lib = compile_loop(units)
                     if not getattr(lib, "has_dynamic_globals", False):
                         self.disk.store("loops", key,
                                         (lib.serialize_using_object_code(), sites, groups))
@@ -353,12 +366,6 @@ class Compiler:
         from numba.core.registry import cpu_target
 
         return cpu_target.target_context.codegen()
-
-
-def _short(exc: BaseException) -> str:
-    """The first line of an exception's message (numba's are long)."""
-    msg = str(exc).strip().splitlines()
-    return next((s for s in msg if s.strip()), type(exc).__name__)[:300]
 
 
 _COMPILER: list[Compiler] = []

@@ -22,8 +22,10 @@ WAIT_S = 120.0
 
 def main() -> None:
     from .cache import DiskCache
-    from .compiler import Compiler
+    from .intrinsics import make_view
+    from .jit import Jit
     from .parallel import claim
+    from .units import compile_and_store
 
     _warm_up()
     ready, _, _ = select.select([sys.stdin], [], [], WAIT_S)
@@ -36,22 +38,25 @@ def main() -> None:
     jobs = pickle.load(stream)  # imports the kernels' modules, found on that path
 
     disk = DiskCache(Path(root))
-    compiler = Compiler(disk)
+    jit, view = Jit(python_callable=False), make_view()
     for key, spec in jobs:
         if not claim(Path(claims), key, default=False):
             if not Path(claims).is_dir():
                 return
             continue
         try:
-            compiler.compile_unit(spec, key)
+            compile_and_store(spec, key, jit, view, disk)
         except Exception:  # remembered in the cache; the other process reports it
             pass
 
 
 def _warm_up() -> None:
-    """numba's first compile sets up its typing and target (about 0.3 s): done while the
-    other process still loads the diagram."""
+    """numba's first compile sets up its typing and target (about 0.3 s), and the block
+    contract's module is what every kernel's module imports: done while the other process
+    still loads the diagram."""
     import numba
+
+    import blocksim.block  # noqa: F401
 
     numba.njit(lambda v: v + 1.0)(1.0)
 

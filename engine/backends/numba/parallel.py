@@ -8,8 +8,8 @@ that neither has claimed yet (a claim is a file created exclusively in a folder 
 compile's own), so the two stay busy until the list is done whatever each unit costs.
 The helper costs its start (about 0.6 s: Python, numba, the block libraries, numba's
 first compile), so it is only started when there is enough work for both, and only when
-a core is idle (the machine's load average says so: on a busy machine the two would
-only take turns). On the very first use (no unit in the disk cache yet) it is started
+a core is idle (no other process runnable on it: on a busy machine the two would only
+take turns). On the very first use (no unit in the disk cache yet) it is started
 as the diagram is loaded (:func:`prestart`), so that its start overlaps the loading and
 planning; it then waits for its list, and ends if no list comes.
 ``$BLOCKSIM_COMPILE_HELPER=0`` turns it off, ``=1`` on regardless of the load; if it
@@ -58,11 +58,27 @@ def enabled() -> bool:
         return False
     if setting == "1":
         return True
+    return busy_cores() < cores - 1
+
+
+def busy_cores() -> float:
+    """Cores other processes keep busy now: the fewest runnable tasks but this one in
+    three looks 2 ms apart (``/proc/loadavg``); elsewhere the last minute's load average.
+    (The load average lags by a minute: after a previous command it said "busy" on an
+    idle machine, and a first compile took 7 s instead of 5.)"""
     try:
-        load = os.getloadavg()[0]  # the last minute, mostly other processes
-    except OSError:
-        return False
-    return load < cores - 1.3
+        seen = []
+        for k in range(3):
+            if k:
+                time.sleep(0.002)
+            with open("/proc/loadavg", encoding="ascii") as f:
+                seen.append(int(f.read().split()[3].split("/")[0]) - 1)
+        return float(max(0, min(seen)))
+    except (OSError, ValueError, IndexError):
+        try:
+            return os.getloadavg()[0]
+        except OSError:
+            return float("inf")
 
 
 def order(prog: Any, todo: list[int]) -> tuple[list[int], list[int]]:
@@ -70,7 +86,9 @@ def order(prog: Any, todo: list[int]) -> tuple[list[int], list[int]]:
     empty when a helper does not pay."""
     cost = {i: _cost(prog.units[i]) for i in todo}
     ordered = sorted(todo, key=cost.__getitem__, reverse=True)
-    if not enabled() or len(todo) < 4 or (sum(cost.values()) - HELPER_START_S) / 2 < 0.5:
+    started = bool(_WAITING)  # (its own start-up keeps a core busy now)
+    if (not (started or enabled()) or len(todo) < 4
+            or (sum(cost.values()) - (0.0 if started else HELPER_START_S)) / 2 < 0.5):
         return ordered, []
     return ordered, [i for i in ordered if _importable(prog.units[i])]
 

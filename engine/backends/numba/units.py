@@ -29,6 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .cache import DiskCache
 from .jit import INLINE_MAX, Jit, clone, code_size, source_files
 from .records import loader
 
@@ -188,3 +189,24 @@ def compile_unit(spec: UnitSpec, key: str, jit: Jit, view: Any) -> Any:
     sig = signature()
     dispatcher.compile(sig)
     return dispatcher.overloads[sig]
+
+
+def compile_and_store(spec: UnitSpec, key: str, jit: Jit, view: Any, disk: DiskCache
+                      ) -> tuple[Any, str]:
+    """Compile a unit and store it in the disk cache (a failure is remembered there);
+    returns its library and function name."""
+    try:
+        cres = compile_unit(spec, key, jit, view)
+    except Exception as exc:
+        disk.remember_failure(key, short_message(exc))
+        raise
+    lib, name = cres.library, cres.fndesc.llvm_func_name
+    if not getattr(lib, "has_dynamic_globals", False):
+        disk.store("units", key, (lib.serialize_using_object_code(), name))
+    return lib, name
+
+
+def short_message(exc: BaseException) -> str:
+    """The first line of an exception's message (numba's are long)."""
+    msg = str(exc).strip().splitlines()
+    return next((s for s in msg if s.strip()), type(exc).__name__)[:300]

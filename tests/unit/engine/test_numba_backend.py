@@ -238,11 +238,11 @@ def test_a_failed_compile_is_remembered_and_not_retried(tmp_path, monkeypatch):
         blocksim.run(d, backend="numba")
     assert list((tmp_path / "failed").iterdir())  # the reason is on disk
     get_compiler()._units.clear()  # as in a new process
-    from blocksim.backends.numba import compiler
+    from blocksim.backends.numba import units
 
     tried = []
-    real = compiler.compile_unit
-    monkeypatch.setattr(compiler, "compile_unit",
+    real = units.compile_unit
+    monkeypatch.setattr(units, "compile_unit",
                         lambda spec, *a: tried.append(spec.label) or real(spec, *a))
     with pytest.warns(UserWarning, match="'odd'.*remembered from an earlier run"):
         res = blocksim.run(d, backend="auto")
