@@ -64,15 +64,10 @@ def load(source: Source | checks.Checked, overrides: dict[str, Any] | None = Non
 def _prestart_compile() -> None:
     """On the very first use of the compiled backend (its disk cache empty), start the
     compile helper while the diagram loads (backends/numba/parallel.py: prestart)."""
-    import importlib.util
+    if os.environ.get("BLOCKSIM_BACKEND") != "python":
+        from .backends.numba.parallel import prestart
 
-    if os.environ.get("BLOCKSIM_BACKEND") == "python" or importlib.util.find_spec(
-            "numba") is None:
-        return
-    from .backends.numba.cache import DiskCache
-    from .backends.numba.parallel import prestart
-
-    prestart(DiskCache())
+        prestart()
 
 
 def setting_problems(exc: ValidationError) -> list[str]:

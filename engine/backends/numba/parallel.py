@@ -174,13 +174,22 @@ def _spawn() -> Helper | None:
 
 #: a helper started ahead of its list (:func:`prestart`), not yet given one
 _WAITING: list[Helper] = []
+#: the disk cache had units once: later loads of this process do not look again
+_SEEN_UNITS: list[bool] = []
 
 
-def prestart(disk: DiskCache) -> None:
-    """Start a helper now if this is the first compile ever into ``disk`` (no unit in
-    it) and a core is free; :func:`start` gives it its list, :func:`release` none."""
-    if (_WAITING or os.name != "posix" or not enabled()
-            or any((disk.folder / "units").glob("*.bin"))):
+def prestart() -> None:
+    """Start a helper now if this is the first compile ever into the disk cache (no unit
+    in it), numba is installed and a core is free; :func:`start` gives it its list,
+    :func:`release` none. Cheap when it does nothing (every diagram load asks)."""
+    if _WAITING or _SEEN_UNITS or os.name != "posix":
+        return
+    if any((DiskCache().folder / "units").glob("*.bin")):
+        _SEEN_UNITS.append(True)  # not the first use: never again in this process
+        return
+    import importlib.util
+
+    if importlib.util.find_spec("numba") is None or not enabled():
         return
     helper = _spawn()
     if helper is not None:

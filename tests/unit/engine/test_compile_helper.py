@@ -105,6 +105,7 @@ def test_a_helper_started_ahead_compiles_its_share_or_ends_unused(tmp_path, alwa
     then gives it its list. Started ahead with nothing to do, it ends when released."""
     monkeypatch.setenv("BLOCKSIM_CACHE_DIR", str(tmp_path))
     monkeypatch.setenv("BLOCKSIM_BACKEND", "auto")
+    monkeypatch.setattr(parallel, "_SEEN_UNITS", [])  # as in a new process
     blocksim.load(DIAGRAM)
     assert len(parallel._WAITING) == 1
     early = parallel._WAITING[0]
@@ -114,8 +115,10 @@ def test_a_helper_started_ahead_compiles_its_share_or_ends_unused(tmp_path, alwa
     assert early.proc.wait(timeout=60) == 0
     blocksim.load(DIAGRAM)  # units in the cache now: not the first use
     assert not parallel._WAITING
+    assert parallel._SEEN_UNITS  # (and this process does not look again)
     empty = tmp_path / "empty"
     monkeypatch.setenv("BLOCKSIM_CACHE_DIR", str(empty))
+    monkeypatch.setattr(parallel, "_SEEN_UNITS", [])  # a new process
     blocksim.load(DIAGRAM)
     unused = parallel._WAITING[0]
     parallel.release()
