@@ -66,6 +66,17 @@ GEAR_KERNEL: Any = None
 # call sites and the depth, not with the arithmetic. So each kernel has one call site,
 # and the point's steps are written out in solve_points (docs/benchmarks.md).
 # ---------------------------------------------------------------------------------------
+def illinois_update(a, fa, b, fb, c, fc, side):
+    """The bracket after the new point (c, fc) of an Illinois iteration: c replaces b; if
+    the sign changed, b becomes the other end, else the kept end's value is halved when
+    it was kept the time before too (``side`` 1). Returns (a, fa, b, fb, side)."""
+    if fc * fb < 0.0:
+        return b, fb, c, fc, 0
+    if side == 1:
+        fa *= 0.5
+    return a, fa, c, fc, 1
+
+
 def gear_at(pg, w, T_e, e0, u, y):
     """Wheel torque T_w with T_L(w, T_w) = T_e; y holds the gearbox outputs at it.
 
@@ -105,16 +116,7 @@ def gear_at(pg, w, T_e, e0, u, y):
             else:
                 step *= 2.0
         else:
-            if f * fb < 0.0:
-                a = b
-                fa = fb
-                side = 0
-            else:
-                if side == 1:
-                    fa *= 0.5
-                side = 1
-            b = c
-            fb = f
+            a, fa, b, fb, side = illinois_update(a, fa, b, fb, c, f, side)
             n += 1
         if stage == 1:
             c = a + step
@@ -229,16 +231,7 @@ def solve_points(T_arr, w_arr, T_sat, pr, pm, flux, pi, pg, v_dc, T_wind, n_thet
                 if math.isnan(fc):
                     status = NO_STATE
                     break
-                if fc * fb < 0.0:
-                    a = b
-                    fa = fb
-                    side = 0
-                else:
-                    if side == 1:
-                        fa *= 0.5
-                    side = 1
-                b = c
-                fb = fc
+                a, fa, b, fb, side = illinois_update(a, fa, b, fb, c, fc, side)
                 n += 1
             if n == 100 or abs(fb) <= tol or abs(b - a) <= 1e-13 * T_sat:
                 stage = 3
@@ -290,7 +283,7 @@ def solve_points(T_arr, w_arr, T_sat, pr, pm, flux, pi, pg, v_dc, T_wind, n_thet
         out[F_STATUS] = VOLTAGE_LIMIT if limited else OK
 
 
-SOLVER = ("gear_at", "solve_points")
+SOLVER = ("illinois_update", "gear_at", "solve_points")
 KERNELS = ("REF_KERNEL", "MACHINE_KERNEL", "GEAR_KERNEL")
 
 

@@ -81,13 +81,17 @@ class EverythingBlock(blocksim.Block):
                           np.arange(12.0).reshape(3, 4), Inner(0.5, big))
 
 
+#: a ramp into the block above
+EVERYTHING_DIAGRAM = {"blocksim": 1,
+                      "blocks": {"src": {"type": "sources.ramp", "params": {"slope": 1.0}},
+                                 "e": {"type": "tests.everything"}},
+                      "connections": ["src.y -> e.u"],
+                      "solver": {"method": "euler", "step": 0.1, "t_end": 1.0}}
+
+
 def test_records_with_every_kind_of_field_reach_the_kernel(test_blocks):
     test_blocks("tests.everything", EverythingBlock)
-    d = {"blocksim": 1,
-         "blocks": {"src": {"type": "sources.ramp", "params": {"slope": 1.0}},
-                    "e": {"type": "tests.everything"}},
-         "connections": ["src.y -> e.u"],
-         "solver": {"method": "euler", "step": 0.1, "t_end": 1.0}}
+    d = EVERYTHING_DIAGRAM
     ref = blocksim.run(d, backend="python")
     res = blocksim.run(d, backend="numba")
     same(ref, res)
@@ -109,11 +113,7 @@ def test_a_units_kernel_is_inlined_into_it(test_blocks, tmp_path, monkeypatch, i
     from blocksim.backends.numba.program import program
 
     test_blocks("tests.everything", EverythingBlock)
-    d = {"blocksim": 1,
-         "blocks": {"src": {"type": "sources.ramp", "params": {"slope": 1.0}},
-                    "e": {"type": "tests.everything"}},
-         "connections": ["src.y -> e.u"],
-         "solver": {"method": "euler", "step": 0.1, "t_end": 1.0}}
+    d = EVERYTHING_DIAGRAM
     monkeypatch.setattr(units, "IR_INLINE_MAX", ir_inline_max)
     prog = program(plan.make_plan(blocksim.load(d)))
     index = next(i for i, u in enumerate(prog.units) if "_everything_output" in u.label)
