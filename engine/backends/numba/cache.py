@@ -54,6 +54,14 @@ class DiskCache:
             return None
         return value if fmt == CACHE_FORMAT else None
 
+    def writable(self) -> bool:
+        """Can entries be stored (the folder, or the nearest folder above it that exists,
+        is writable)?"""
+        folder = self.folder
+        while not folder.exists() and folder != folder.parent:
+            folder = folder.parent
+        return folder.is_dir() and os.access(folder, os.W_OK)
+
     def has(self, kind: str, key: str) -> bool:
         return self._path(kind, key, ".bin").exists()
 

@@ -167,6 +167,8 @@ class Compiler:
                 and not self.disk.has("units", self._unit_key(prog, i))
                 and self.disk.failure(self._unit_key(prog, i)) is None]
         todo, shared = parallel.order(prog, [i for i in todo if i not in mine])
+        if shared and not self.disk.writable():  # its units could not reach this process
+            shared = []
         helper = parallel.start(self.disk, [(self._unit_key(prog, i), prog.units[i])
                                             for i in shared]) if shared else None
         out: dict[int, CompiledUnit] = {}

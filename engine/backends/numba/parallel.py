@@ -184,8 +184,11 @@ def prestart() -> None:
     :func:`release` none. Cheap when it does nothing (every diagram load asks)."""
     if _WAITING or _SEEN_UNITS or os.name != "posix":
         return
-    if any((DiskCache().folder / "units").glob("*.bin")):
+    disk = DiskCache()
+    if any((disk.folder / "units").glob("*.bin")):
         _SEEN_UNITS.append(True)  # not the first use: never again in this process
+        return
+    if not disk.writable():  # the helper's units could not reach this process
         return
     import importlib.util
 

@@ -124,3 +124,20 @@ def test_a_helper_started_ahead_compiles_its_share_or_ends_unused(tmp_path, alwa
     parallel.release()
     assert unused.proc.wait(timeout=60) == 0
     assert not unused.claims.exists()
+
+
+def test_no_helper_when_the_cache_cannot_keep_its_units(tmp_path, always_helper, monkeypatch):
+    """The helper's units reach this process through the disk cache: with a cache that
+    keeps nothing, this process compiles alone (instead of twice)."""
+    monkeypatch.setattr(DiskCache, "writable", lambda self: False)
+    started = []
+    monkeypatch.setattr(parallel, "start", lambda *a: started.append(a))
+    compiler, p = _compile(tmp_path)
+    assert not started
+    assert compiler.stats.units_compiled == len(list((tmp_path / "units").iterdir()))
+
+
+def test_a_cache_folder_is_writable_where_its_nearest_existing_parent_is(tmp_path):
+    assert DiskCache(tmp_path / "not" / "yet").writable()
+    (tmp_path / "file").write_text("")
+    assert not DiskCache(tmp_path / "file" / "below").writable()
