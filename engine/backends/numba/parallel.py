@@ -27,6 +27,7 @@ import sys
 import tempfile
 import threading
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -52,7 +53,11 @@ def _cost(spec: Any) -> float:
 
 def enabled() -> bool:
     """A helper is allowed, and a core is free for it."""
-    setting = os.environ.get("BLOCKSIM_COMPILE_HELPER", "auto")
+    setting = os.environ.get("BLOCKSIM_COMPILE_HELPER", "auto").strip().lower()
+    if setting not in ("0", "1", "auto"):
+        warnings.warn(f"BLOCKSIM_COMPILE_HELPER={setting!r} is not 0, 1 or auto: taken as "
+                      "auto (a helper process compiles when a core is free)", stacklevel=2)
+        setting = "auto"
     cores = os.cpu_count() or 1
     if setting == "0" or cores < 2:
         return False

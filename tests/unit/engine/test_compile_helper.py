@@ -141,3 +141,12 @@ def test_a_cache_folder_is_writable_where_its_nearest_existing_parent_is(tmp_pat
     assert DiskCache(tmp_path / "not" / "yet").writable()
     (tmp_path / "file").write_text("")
     assert not DiskCache(tmp_path / "file" / "below").writable()
+
+
+def test_an_unknown_helper_setting_is_named_and_taken_as_auto(monkeypatch):
+    monkeypatch.setenv("BLOCKSIM_COMPILE_HELPER", "yes")
+    monkeypatch.setattr(parallel, "busy_cores", lambda: 0.0)
+    with pytest.warns(UserWarning, match="BLOCKSIM_COMPILE_HELPER='yes' is not 0, 1 or auto"):
+        assert parallel.enabled() == ((parallel.os.cpu_count() or 1) >= 2)
+    monkeypatch.setenv("BLOCKSIM_COMPILE_HELPER", " 0 ")
+    assert not parallel.enabled()
