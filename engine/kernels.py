@@ -49,6 +49,44 @@ def interp1(axis: np.ndarray, values: np.ndarray, v: float) -> float:
     return values[i] + w * (values[i + 1] - values[i])
 
 
+def interp1_cell(axis: np.ndarray, values: np.ndarray, i: int, v: float) -> float:
+    """:func:`interp1` of ``values`` at v, given the cell i = find_interval(axis, v).
+
+    The same comparisons and arithmetic as interp1, so the same bits. The cell may come
+    from a faster search than the bisection (a bucket index:
+    :func:`blocksim.blocks.electrical.grid.cell` returns find_interval's cell in O(1)),
+    and several tables on one axis share one search.
+    """
+    if axis.shape[0] == 1:
+        return values[0]
+    if v <= axis[0]:
+        return values[0]
+    if v >= axis[axis.shape[0] - 1]:
+        return values[axis.shape[0] - 1]
+    w = (v - axis[i]) / (axis[i + 1] - axis[i])
+    return values[i] + w * (values[i + 1] - values[i])
+
+
+def previous_cell(axis: np.ndarray, values: np.ndarray, i: int, v: float) -> float:
+    """values[i] for axis[i] <= v < axis[i+1], the end values held outside the axis,
+    given the cell i = find_interval(axis, v) (a zero-order hold table, as interp1_cell)."""
+    if v >= axis[axis.shape[0] - 1]:
+        return values[axis.shape[0] - 1]
+    return values[i]
+
+
+def sat_ratio(v: float, eps: float) -> float:
+    """min(max(v/eps, −1), 1) for eps > 0, without the division where it saturates.
+
+    Bitwise the clamped quotient: v ≥ eps gives v/eps ≥ 1 (rounding is monotonic and
+    eps/eps = 1), so 1 either way; likewise −1 for v ≤ −eps; nan takes the division."""
+    if v >= eps:
+        return 1.0
+    if v <= -eps:
+        return -1.0
+    return min(max(v / eps, -1.0), 1.0)
+
+
 def interp2(ax0: np.ndarray, ax1: np.ndarray, table: np.ndarray, v0: float, v1: float) -> float:
     """Bilinear interpolation of ``table[i0, i1]`` at (v0, v1), clamped to the grid."""
     c0 = min(max(v0, ax0[0]), ax0[ax0.shape[0] - 1])

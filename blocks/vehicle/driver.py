@@ -51,9 +51,10 @@ from pydantic import PrivateAttr, model_validator
 
 from blocksim import Block, BlockParams, Param, Port, SampleTime, register
 from blocksim.blocks.core.sources import check_time, parse_csv, read_cycle
-from blocksim.kernels import interp1
+from blocksim.blocks.electrical.grid import axis_index, cell
+from blocksim.kernels import interp1_cell, previous_cell
 
-from .road import load_road, previous_value
+from .road import load_road
 from .speed_plan import Car, drive_capacity, load_style, plan_speed, road_load, tolerance_band
 
 HOLD_DECAY = 2.0  # 1/s, decay rate of the integral while the brake is held at standstill
@@ -131,9 +132,13 @@ def pedal_fields(p: _DriverParams, a_min: float, a_max: float) -> dict[str, floa
 class CycleRecord(NamedTuple):
     time: np.ndarray  # s
     speed: np.ndarray  # m/s
+    time_index: np.ndarray  # bucket → cell of ``time`` (grid.axis_index)
+    time_scale: float  # buckets per s
     band_t: np.ndarray  # s
     band_lo: np.ndarray  # m/s
     band_hi: np.ndarray  # m/s
+    band_index: np.ndarray  # bucket → cell of ``band_t``
+    band_scale: float  # buckets per s
     t_preview: float  # s
     t_smooth: float  # s
     # the pedal law (pedal_fields): the car as the driver knows it, the controller
@@ -155,18 +160,26 @@ class CycleRecord(NamedTuple):
     Ts: float  # s, sample period (0: continuous)
 
 
+def trace_speed(p, t: float) -> float:
+    """The trace's speed at t (linear, clamped): interp1 of the trace, its cell from the
+    bucket index (the same cell, so the same value)."""
+    i = cell(p.time, p.time_index, p.time_scale, t)
+    return interp1_cell(p.time, p.speed, i, t)
+
+
 def cycle_command(t, x, u, p):
     v = u[0]
-    v_ref = interp1(p.time, p.speed, t)
+    v_ref = trace_speed(p, t)
     t_c = t + p.t_preview
     h = 0.5 * p.t_smooth
-    v_ahead = interp1(p.time, p.speed, t_c + h)
-    a_ff = (v_ahead - interp1(p.time, p.speed, t_c - h)) / p.t_smooth
+    v_ahead = trace_speed(p, t_c + h)
+    a_ff = (v_ahead - trace_speed(p, t_c - h)) / p.t_smooth
     hold = v_ref <= p.v_stop and v_ahead <= p.v_stop and abs(v) < p.v_stop
     e = v_ref - v
     accel, brake, a_des, dxi = pedal_law(e, a_ff, x[0], v, 0.0, hold, p)
-    lo = interp1(p.band_t, p.band_lo, t)
-    hi = interp1(p.band_t, p.band_hi, t)
+    j = cell(p.band_t, p.band_index, p.band_scale, t)  # one search for both edges
+    lo = interp1_cell(p.band_t, p.band_lo, j, t)
+    hi = interp1_cell(p.band_t, p.band_hi, j, t)
     outside = 1.0 if (v < lo or v > hi) else 0.0
     return accel, brake, v_ref, a_des, dxi, e, outside, lo, hi
 
@@ -316,9 +329,13 @@ class DriverCycle(Block):
         q = self.params
         time, speed = q._trace
         bt, lo, hi = q._band
-        return CycleRecord(time=time.copy(), speed=speed.copy(), band_t=bt.copy(),
-                           band_lo=lo.copy(), band_hi=hi.copy(), t_preview=q.t_preview,
-                           t_smooth=q.t_smooth, **pedal_fields(q, -NO_LIMIT, NO_LIMIT))
+        ti, ts = axis_index(time)
+        bi, bs = axis_index(bt)
+        return CycleRecord(time=time.copy(), speed=speed.copy(), time_index=ti,
+                           time_scale=ts, band_t=bt.copy(), band_lo=lo.copy(),
+                           band_hi=hi.copy(), band_index=bi, band_scale=bs,
+                           t_preview=q.t_preview, t_smooth=q.t_smooth,
+                           **pedal_fields(q, -NO_LIMIT, NO_LIMIT))
 
 
 # --------------------------------------------------------------------------------------
@@ -328,11 +345,15 @@ class DriverCycle(Block):
 
 class RoadDriverRecord(NamedTuple):
     s: np.ndarray  # m, plan grid 0 … L
+    s_index: np.ndarray  # bucket → cell of ``s`` (grid.axis_index)
+    s_scale: float  # buckets per m
     w_first: np.ndarray  # m²/s², planned v² of the first lap (open road: the road)
     a_first: np.ndarray  # m/s², planned acceleration per grid cell
     w_lap: np.ndarray  # m²/s², planned v² of the following laps
     a_lap: np.ndarray  # m/s²
     d: np.ndarray  # m, road breakpoints (grade for the feed-forward)
+    d_index: np.ndarray  # bucket → cell of ``d``
+    d_scale: float  # buckets per m
     grade: np.ndarray  # 1
     closed: int
     length: float  # m
@@ -358,19 +379,24 @@ class RoadDriverRecord(NamedTuple):
 
 
 def plan_at(p, x: float):
-    """(v, a) of the plan at distance x (first lap, later laps, or beyond an open road)."""
+    """(v, a) of the plan at distance x (first lap, later laps, or beyond an open road):
+    v² linear, a held per cell; one cell search (bucket index) for both."""
     if x < 0.0:
         x = 0.0
     if p.closed == 1:
         lap = math.floor(x / p.length)
         s = x - lap * p.length
+        i = cell(p.s, p.s_index, p.s_scale, s)
         if lap == 0:
-            return (math.sqrt(max(interp1(p.s, p.w_first, s), 0.0)),
-                    previous_value(p.s, p.a_first, s))
-        return math.sqrt(max(interp1(p.s, p.w_lap, s), 0.0)), previous_value(p.s, p.a_lap, s)
+            return (math.sqrt(max(interp1_cell(p.s, p.w_first, i, s), 0.0)),
+                    previous_cell(p.s, p.a_first, i, s))
+        return (math.sqrt(max(interp1_cell(p.s, p.w_lap, i, s), 0.0)),
+                previous_cell(p.s, p.a_lap, i, s))
     if x >= p.length:
         return 0.0, 0.0
-    return math.sqrt(max(interp1(p.s, p.w_first, x), 0.0)), previous_value(p.s, p.a_first, x)
+    i = cell(p.s, p.s_index, p.s_scale, x)
+    return (math.sqrt(max(interp1_cell(p.s, p.w_first, i, x), 0.0)),
+            previous_cell(p.s, p.a_first, i, x))
 
 
 def road_driver_command(xi, u, p):
@@ -384,7 +410,8 @@ def road_driver_command(xi, u, p):
         a_ff = a_pre
     v_ahead, _ = plan_at(p, pos + max(v * p.t_preview, p.step))
     s = pos - p.length * math.floor(pos / p.length) if p.closed == 1 else pos
-    alpha = math.atan(interp1(p.d, p.grade, s))
+    grade = interp1_cell(p.d, p.grade, cell(p.d, p.d_index, p.d_scale, s), s)
+    alpha = grade if grade == 0.0 else math.atan(grade)  # atan(±0) = ±0: a flat road
     hold = v_ahead <= p.v_stop and abs(v) < p.v_stop
     return pedal_law(target - v, a_ff, xi, v, alpha, hold, p), v_ref
 
@@ -505,10 +532,13 @@ class DriverRoad(Block):
         def accel(w):
             return np.r_[np.diff(w) / (2.0 * h), 0.0]
 
+        si, ss = axis_index(plan.s)
+        di, ds = axis_index(road.distance)
         return RoadDriverRecord(
-            s=plan.s.copy(), w_first=plan.w_first.copy(), a_first=accel(plan.w_first),
-            w_lap=plan.w_lap.copy(), a_lap=accel(plan.w_lap), d=road.distance.copy(),
-            grade=road.grade.copy(), closed=int(road.closed), length=float(road.length),
+            s=plan.s.copy(), s_index=si, s_scale=ss, w_first=plan.w_first.copy(),
+            a_first=accel(plan.w_first), w_lap=plan.w_lap.copy(), a_lap=accel(plan.w_lap),
+            d=road.distance.copy(), d_index=di, d_scale=ds, grade=road.grade.copy(),
+            closed=int(road.closed), length=float(road.length),
             step=float(h), t_preview=q.t_preview,
             **pedal_fields(q, style.a_dec_max, style.a_acc_max),
         )

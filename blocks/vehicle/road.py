@@ -49,7 +49,8 @@ from pydantic import PrivateAttr, model_validator
 
 from blocksim import Block, BlockParams, Param, Port, SampleTime, register
 from blocksim.blocks.core.sources import parse_csv
-from blocksim.kernels import find_interval, interp1
+from blocksim.blocks.electrical.grid import axis_index, cell
+from blocksim.kernels import interp1_cell, previous_cell
 
 MU_MAX = 1.5  # highest accepted peak friction coefficient (racing slicks reach ~1.5)
 GRADE_MAX = 1.0  # |tan α| ≤ 1: 45°, far beyond any road
@@ -290,6 +291,8 @@ def plan_view(profile: RoadProfile, ds: float = 0.05) -> tuple[np.ndarray, ...]:
 
 class RoadRecord(NamedTuple):
     d: np.ndarray  # m, breakpoints
+    d_index: np.ndarray  # bucket → cell of ``d`` (grid.axis_index)
+    d_scale: float  # buckets per m
     mu_left: np.ndarray  # 1
     mu_right: np.ndarray  # 1
     grade: np.ndarray  # 1, tan α
@@ -308,33 +311,27 @@ def road_position(x: float, closed: int, length: float) -> float:
     return x
 
 
-def previous_value(axis: np.ndarray, values: np.ndarray, v: float) -> float:
-    """values[i] for axis[i] <= v < axis[i+1]; end values held outside the axis."""
-    n = axis.shape[0]
-    if v >= axis[n - 1]:
-        return values[n - 1]
-    if v <= axis[0]:
-        return values[0]
-    return values[find_interval(axis, v)]
-
-
-def road_mu(p, s: float, left: int) -> float:
-    table = p.mu_left if left == 1 else p.mu_right
+def road_mu(p, table: np.ndarray, i: int, s: float) -> float:
+    """μ of ``table`` at s in cell i of the road's breakpoints (previous or linear)."""
     if p.mu_previous == 1:
-        return previous_value(p.d, table, s)
-    return interp1(p.d, table, s)
+        return previous_cell(p.d, table, i, s)
+    return interp1_cell(p.d, table, i, s)
 
 
 def road_output(t, x, z, u, p, y):
     s = road_position(u[0], p.closed, p.length)
     s_f = road_position(u[0] + p.l_f, p.closed, p.length)
     s_r = road_position(u[0] - p.l_r, p.closed, p.length)
-    y[0] = road_mu(p, s_f, 1)
-    y[1] = road_mu(p, s_f, 0)
-    y[2] = road_mu(p, s_r, 1)
-    y[3] = road_mu(p, s_r, 0)
-    y[4] = math.atan(interp1(p.d, p.grade, s))
-    y[5] = interp1(p.d, p.kappa, s)
+    i_f = cell(p.d, p.d_index, p.d_scale, s_f)  # one search per point (bucket index)
+    i_r = cell(p.d, p.d_index, p.d_scale, s_r)
+    i = cell(p.d, p.d_index, p.d_scale, s)
+    y[0] = road_mu(p, p.mu_left, i_f, s_f)
+    y[1] = road_mu(p, p.mu_right, i_f, s_f)
+    y[2] = road_mu(p, p.mu_left, i_r, s_r)
+    y[3] = road_mu(p, p.mu_right, i_r, s_r)
+    grade = interp1_cell(p.d, p.grade, i, s)
+    y[4] = grade if grade == 0.0 else math.atan(grade)  # atan(±0) = ±0: a flat road
+    y[5] = interp1_cell(p.d, p.kappa, i, s)
     y[6] = s
 
 
@@ -394,8 +391,10 @@ class Road(Block):
     def record(self) -> RoadRecord:
         q = self.params
         r = q.profile()
+        index, scale = axis_index(r.distance)
         return RoadRecord(
-            d=r.distance.copy(), mu_left=r.mu_left.copy(), mu_right=r.mu_right.copy(),
+            d=r.distance.copy(), d_index=index, d_scale=scale, mu_left=r.mu_left.copy(),
+            mu_right=r.mu_right.copy(),
             grade=r.grade.copy(), kappa=r.curvature.copy(), closed=int(r.closed),
             length=float(r.length), l_f=float(q.l_f), l_r=float(q.L_wb - q.l_f),
             mu_previous=int(q.mu_interpolation == "previous"),
