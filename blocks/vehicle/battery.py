@@ -60,6 +60,7 @@ class BatteryRecord(NamedTuple):
     eta_d: float  # 1
     soc: np.ndarray  # 1, V_oc table axis
     V_oc: np.ndarray  # V
+    V_const: int  # 1: every V_oc entry the same (a constant open-circuit voltage)
     Q_cap: float  # A*s
     P_aux: float  # W
 
@@ -67,7 +68,10 @@ class BatteryRecord(NamedTuple):
 def battery_state(x, u, p):
     """(SOC, V_oc, v, i, P_loss, P_chem) at charge x[0] and consumer power u[0]."""
     soc = x[0] / p.Q_cap
-    V = interp1(p.soc, p.V_oc, soc)
+    if p.V_const == 1 and soc == soc:  # interp1 of a constant table: V_oc[0] exactly
+        V = p.V_oc[0]
+    else:
+        V = interp1(p.soc, p.V_oc, soc)
     P = u[0] + p.P_aux
     if p.model == 0:
         disc = V * V - 4.0 * p.R * P
@@ -205,4 +209,5 @@ class Battery(Block):
             model=0 if q.model == "rint" else 1, R=1.0 if q.R is None else q.R,
             eta_c=1.0 if q.eta_charge is None else q.eta_charge,
             eta_d=1.0 if q.eta_discharge is None else q.eta_discharge,
-            soc=soc.copy(), V_oc=V.copy(), Q_cap=q.capacity(), P_aux=q.P_aux)
+            soc=soc.copy(), V_oc=V.copy(), V_const=int(bool(np.all(V == V[0]))),
+            Q_cap=q.capacity(), P_aux=q.P_aux)

@@ -69,18 +69,29 @@ class Capability(NamedTuple):
 
 def capability_torque(w_axis: np.ndarray, T_axis: np.ndarray, w: float) -> float:
     """T_max at motor speed w [rad/s] (kernel helper): |w| interpolated, constant power
-    beyond the last grid speed.
+    beyond the last grid speed. :func:`capability_at` with the scale computed here."""
+    return capability_at(w_axis, T_axis, capability_scale(w_axis), w)
 
-    The grid is uniform from 0 (as built here), so the cell is found by one division
-    (and a correction of one cell for rounding) instead of a bisection: the same cell,
-    hence the same value, as :func:`blocksim.kernels.interp1`.
+
+def capability_scale(w_axis: np.ndarray) -> float:
+    """(n − 1)/w_max: grid cells per rad/s, for :func:`capability_at` (build time)."""
+    return (w_axis.shape[0] - 1) / w_axis[w_axis.shape[0] - 1]
+
+
+def capability_at(w_axis: np.ndarray, T_axis: np.ndarray, scale: float, w: float) -> float:
+    """:func:`capability_torque` with the grid's ``scale`` (:func:`capability_scale`)
+    computed once, in the record: the kernels' form.
+
+    The grid is uniform from 0 (as built here), so the cell is guessed by one product
+    |w|·scale and corrected by one cell for rounding, instead of a bisection: the same
+    cell, hence the same value, as :func:`blocksim.kernels.interp1`.
     """
     a = abs(w)
     n = w_axis.shape[0]
     w_end = w_axis[n - 1]
     if a >= w_end:
         return T_axis[n - 1] * w_end / a if a > w_end else T_axis[n - 1]
-    i = min(int(a * (n - 1) / w_end), n - 2)
+    i = min(int(a * scale), n - 2)
     if a < w_axis[i]:
         i -= 1
     elif a >= w_axis[i + 1] and i < n - 2:

@@ -56,9 +56,9 @@ from pydantic import PrivateAttr, model_validator
 
 from blocksim import Block, Param, Port, SampleTime, register
 from blocksim.blocks.core.lookup import load_table_2d
-from blocksim.kernels import check_axis, interp2
+from blocksim.kernels import check_axis, interp2, sat_ratio
 
-from .capability_table import CapabilityParams, capability_torque
+from .capability_table import CapabilityParams, capability_at, capability_scale
 
 ELECTRIC_MODES = {"constant": 0, "efficiency_map": 1, "loss_map": 2}
 
@@ -71,14 +71,18 @@ def wheel_inertia(J_w: float, J_m: float, k_g: float, J_g: float = 0.0) -> float
 
 class MotorSimpleRecord(NamedTuple):
     k_g: float  # 1
-    eta_g: float  # 1
+    gear_motoring: float  # 1, 1 − η_g (gear loss per shaft torque, motoring)
+    gear_regen: float  # 1, 1/η_g − 1 (regenerating)
     w_eps: float  # rad/s
     tau: float  # s
     B: float  # N*m*s/rad
     mode: int  # ELECTRIC_MODES
     eta_m: float  # 1 (constant)
+    loss_motoring: float  # 1, 1/η_m − 1 (constant: loss per mechanical power, motoring)
+    loss_generating: float  # 1, 1 − η_m (generating)
     cap_w: np.ndarray  # rad/s
     cap_T: np.ndarray  # N*m
+    cap_scale: float  # grid cells per rad/s (capability_scale)
     map_w: np.ndarray  # rad/s
     map_T: np.ndarray  # N*m
     map_v: np.ndarray  # 1 (efficiency) or W (loss)
@@ -89,12 +93,14 @@ class MotorSimpleRecord(NamedTuple):
 def motor_loss(T_e, w_M, p):
     """Electrical loss of the motor [W] at torque T_e and speed w_M (``electric`` mode)."""
     P_m = T_e * w_M
-    if p.mode == 0 or p.mode == 1:
-        eta = p.eta_m
-        if p.mode == 1:
-            a = w_M if p.signed_w == 1 else abs(w_M)
-            b = T_e if p.signed_T == 1 else abs(T_e)
-            eta = interp2(p.map_w, p.map_T, p.map_v, a, b)
+    if p.mode == 0:  # the factors of the constant efficiency precomputed (same values)
+        if P_m >= 0.0:
+            return P_m * p.loss_motoring
+        return -P_m * p.loss_generating
+    if p.mode == 1:
+        a = w_M if p.signed_w == 1 else abs(w_M)
+        b = T_e if p.signed_T == 1 else abs(T_e)
+        eta = interp2(p.map_w, p.map_T, p.map_v, a, b)
         if P_m >= 0.0:
             return P_m * (1.0 / eta - 1.0)
         return -P_m * (1.0 - eta)
@@ -105,14 +111,14 @@ def motor_loss(T_e, w_M, p):
 
 def motor_simple_output(t, x, z, u, p, y):
     w_M = p.k_g * u[1]
-    cap = capability_torque(p.cap_w, p.cap_T, w_M)
+    cap = capability_at(p.cap_w, p.cap_T, p.cap_scale, w_M)
     T_e = min(max(x[0], -cap), cap)
     T_L = T_e - p.B * w_M
     if T_L * w_M > 0.0:
-        m = abs(T_L) * (1.0 - p.eta_g)
+        m = abs(T_L) * p.gear_motoring
     else:
-        m = abs(T_L) * (1.0 / p.eta_g - 1.0)
-    T_loss = m * min(max(w_M / p.w_eps, -1.0), 1.0)
+        m = abs(T_L) * p.gear_regen
+    T_loss = m * sat_ratio(w_M, p.w_eps)
     P_m = motor_loss(T_e, w_M, p)
     y[0] = p.k_g * (T_L - T_loss)
     y[1] = T_e
@@ -122,7 +128,7 @@ def motor_simple_output(t, x, z, u, p, y):
 
 
 def motor_simple_derivative(t, x, z, u, p, dx):
-    cap = capability_torque(p.cap_w, p.cap_T, p.k_g * u[1])
+    cap = capability_at(p.cap_w, p.cap_T, p.cap_scale, p.k_g * u[1])
     dx[0] = (min(max(u[0], -cap), cap) - x[0]) / p.tau
 
 
@@ -209,10 +215,13 @@ class MotorSimple(Block):
             mw, mT, mv = np.array([0.0, 1.0]), np.array([0.0, 1.0]), np.ones((2, 2))
         else:
             mw, mT, mv = q._map
+        eta_m = 1.0 if q.eta_m is None else q.eta_m
         return MotorSimpleRecord(
-            k_g=q.k_g, eta_g=q.eta_g, w_eps=q.w_eps, tau=q.tau, B=q.B,
-            mode=ELECTRIC_MODES[q.electric], eta_m=1.0 if q.eta_m is None else q.eta_m,
-            cap_w=cap.w.copy(), cap_T=cap.T.copy(), map_w=mw.copy(), map_T=mT.copy(),
+            k_g=q.k_g, gear_motoring=1.0 - q.eta_g, gear_regen=1.0 / q.eta_g - 1.0,
+            w_eps=q.w_eps, tau=q.tau, B=q.B, mode=ELECTRIC_MODES[q.electric], eta_m=eta_m,
+            loss_motoring=1.0 / eta_m - 1.0, loss_generating=1.0 - eta_m,
+            cap_w=cap.w.copy(), cap_T=cap.T.copy(), cap_scale=capability_scale(cap.w),
+            map_w=mw.copy(), map_T=mT.copy(),
             map_v=mv.copy(), signed_w=int(mw[0] < 0.0), signed_T=int(mT[0] < 0.0))
 
 

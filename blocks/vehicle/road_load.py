@@ -40,11 +40,17 @@ class RoadLoadRecord(NamedTuple):
 def road_load_output(t, x, z, u, p, y):
     va = u[0] - u[2]
     F_aero = u[1] * p.k_aero * va * abs(va)
-    F_grade = p.mg * math.sin(u[3])
+    alpha = u[3]
+    if alpha == 0.0:  # flat: sin(±0) = ±0, cos(±0) = 1 exactly, without the calls
+        F_grade = p.mg * alpha
+        Fz = p.mg
+    else:
+        F_grade = p.mg * math.sin(alpha)
+        Fz = p.mg * math.cos(alpha)
     y[0] = F_aero + F_grade
     y[1] = F_aero
     y[2] = F_grade
-    y[3] = p.mg * math.cos(u[3])
+    y[3] = Fz
 
 
 @register("vehicle.road_load")

@@ -63,12 +63,13 @@ from pydantic import model_validator
 
 from blocksim import Block, Param, Port, register
 
-from .capability_table import CapabilityParams, capability_torque
+from .capability_table import CapabilityParams, capability_at, capability_scale
 
 
 class SteerBrakeRecord(NamedTuple):
     cap_w: np.ndarray  # rad/s
     cap_T: np.ndarray  # N*m
+    cap_scale: float  # grid cells per rad/s (capability_scale)
     k_g: float  # 1
     eta_g: float  # 1
     n_d: float  # number of drive units
@@ -86,7 +87,9 @@ def regen_limit(w_M, cap, p):
     """Largest regenerative torque magnitude at the wheel [N·m] for motor speed w_M."""
     if p.regen == 0 or w_M <= p.w_lo:
         return 0.0
-    fade = min((w_M - p.w_lo) / (p.w_hi - p.w_lo), 1.0)
+    fade = 1.0  # w_M ≥ w_hi: the quotient is ≥ 1 (monotonic rounding), no division
+    if w_M < p.w_hi:
+        fade = min((w_M - p.w_lo) / (p.w_hi - p.w_lo), 1.0)
     T_m = cap
     if cap * p.n_d * w_M > p.P_charge_max:  # (no division by a tiny speed)
         T_m = p.P_charge_max / (p.n_d * w_M)
@@ -105,11 +108,18 @@ def steer_brake_output(t, x, z, u, p, y):
     P_sum = 0.0
     for j in range(2):
         w_M = u[2 + j]
-        cap = capability_torque(p.cap_w, p.cap_T, w_M)
-        R = min(req, regen_limit(w_M, cap, p))
-        y[j] = acc * cap - R * p.eta_g / p.k_g
+        cap = capability_at(p.cap_w, p.cap_T, p.cap_scale, w_M)
+        if req <= 0.0:
+            # no braking: req is ±0 and the limit ≥ 0, so min(req, limit) is req, and
+            # ±0·η_g/k_g, ±0·ω/k_g are the zeros ±0, ±0·ω: the same bits, no division
+            R = req
+            y[j] = acc * cap - R
+            P_sum -= R * w_M
+        else:
+            R = min(req, regen_limit(w_M, cap, p))
+            y[j] = acc * cap - R * p.eta_g / p.k_g
+            P_sum -= R * w_M / p.k_g
         R_sum += R
-        P_sum -= R * w_M / p.k_g
     rear = max(rear_target - R_sum, 0.0)
     front = max(D - R_sum - rear, 0.0)
     y[2] = -0.5 * front
@@ -194,7 +204,8 @@ class SteerBrake(Block):
         q = self.params
         cap = q.capability()
         return SteerBrakeRecord(
-            cap_w=cap.w.copy(), cap_T=cap.T.copy(), k_g=q.k_g, eta_g=q.eta_g,
+            cap_w=cap.w.copy(), cap_T=cap.T.copy(), cap_scale=capability_scale(cap.w),
+            k_g=q.k_g, eta_g=q.eta_g,
             n_d=float(q.n_d), T_brake_max=q.T_brake_max, front_share=q.front_share,
             T_free=q.T_brake_max if q.T_regen_free is None else q.T_regen_free,
             P_charge_max=q.P_charge_max, w_lo=q.w_fade_lo, w_hi=q.w_fade_hi,

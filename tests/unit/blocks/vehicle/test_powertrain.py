@@ -71,7 +71,7 @@ def records(maps) -> dict[str, object]:
         "loss_map": make(eta_g=0.96, B=0.01, electric="loss_map",
                          map_file=maps["loss_map"]).record(),
         "loss4": make(eta_g=0.96, B=0.01, electric="loss_map", map_file=maps["loss4"]).record(),
-        "ideal": base._replace(eta_g=1.0, B=0.0, eta_m=1.0),
+        "ideal": make(eta_g=1.0, B=0.0, eta_m=1.0).record(),
     }
 
 
@@ -105,7 +105,7 @@ def test_power_balance_all_quadrants_property(records, kind, T_e, w_w):
 def test_efficiencies_both_power_flow_directions(records, w_w, T_e):
     """Motoring the wheel gets η_g of the shaft power and the motor draws P_m/η_m;
     regenerating the shaft gets η_g of the wheel power and the battery η_m of P_m."""
-    p = records["constant"]._replace(B=0.0)
+    p = make(eta_g=0.96).record()  # B = 0
     T_w, _, w_M, P_elec, P_loss = out(p, T_e, w_w)
     P_m, P_wheel = T_e * w_M, T_w * w_w
     if P_m > 0:
@@ -118,16 +118,19 @@ def test_efficiencies_both_power_flow_directions(records, w_w, T_e):
     assert P_loss == pytest.approx(P_elec - P_wheel, rel=1e-13)
 
 
-def test_maps_are_interpolated_and_mirrored(records):
-    p = records["loss_map"]  # |ω_M| = 150, |T| = 150: mean of 900, 3500, 1500, 4200
-    _, _, _, P_elec, P_loss = out(p._replace(B=0.0, eta_g=1.0), -150.0, -150.0 / K_G)
+def test_maps_are_interpolated_and_mirrored(maps):
+    def ideal_gear(kind, file):  # B = 0, η_g = 1
+        return make(electric=kind, map_file=maps[file]).record()
+
+    p = ideal_gear("loss_map", "loss_map")  # |ω_M| = |T| = 150: mean of 900, 3500, 1500, 4200
+    _, _, _, P_elec, P_loss = out(p, -150.0, -150.0 / K_G)
     assert P_elec - (-150.0 * -150.0) == pytest.approx(2525.0, rel=1e-12)
-    q = records["loss4"]._replace(B=0.0, eta_g=1.0)  # signed torque axis
+    q = ideal_gear("loss_map", "loss4")  # signed torque axis
     gen = out(q, -100.0, 300.0 / K_G)
     mot = out(q, 100.0, 300.0 / K_G)
     assert gen[3] - (-100.0 * 300.0) == pytest.approx(0.5 * (3500.0 + 400.0), rel=1e-12)
     assert mot[3] - 100.0 * 300.0 == pytest.approx(0.5 * (400.0 + 4200.0), rel=1e-12)
-    e = records["efficiency_map"]._replace(B=0.0, eta_g=1.0)
+    e = ideal_gear("efficiency_map", "efficiency_map")
     _, _, _, P_elec, _ = out(e, 100.0, 300.0 / K_G)
     assert P_elec == pytest.approx(100.0 * 300.0 / 0.94, rel=1e-12)
 
@@ -147,7 +150,7 @@ def test_capability_limit_is_the_machine_curve(records):
 
 def test_standstill_no_loss_sign_jump(records):
     """Below ω_ε the gear-loss sign is smoothed linearly: no jump through ω = 0."""
-    p = records["constant"]._replace(B=0.0, eta_m=1.0)
+    p = make(eta_g=0.96, eta_m=1.0).record()  # B = 0
     T_w = [out(p, 100.0, w / K_G)[0] for w in (-0.2, -0.05, 0.0, 0.05, 0.2)]
     assert T_w[2] == K_G * 100.0
     assert T_w[1] == pytest.approx(K_G * 100.0 * (1.0 + 0.5 * (1 / 0.96 - 1)), rel=1e-12)
