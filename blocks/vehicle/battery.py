@@ -68,7 +68,8 @@ class BatteryRecord(NamedTuple):
 def battery_state(x, u, p):
     """(SOC, V_oc, v, i, P_loss, P_chem) at charge x[0] and consumer power u[0]."""
     soc = x[0] / p.Q_cap
-    if p.V_const == 1 and soc == soc:  # interp1 of a constant table: V_oc[0] exactly
+    if p.V_const == 1 and x[0] == x[0]:  # interp1 of a constant table: V_oc[0] exactly
+        # (for every soc but nan, and soc is nan only where the charge is)
         V = p.V_oc[0]
     else:
         V = interp1(p.soc, p.V_oc, soc)

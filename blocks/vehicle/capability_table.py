@@ -70,7 +70,7 @@ class Capability(NamedTuple):
 def capability_torque(w_axis: np.ndarray, T_axis: np.ndarray, w: float) -> float:
     """T_max at motor speed w [rad/s] (kernel helper): |w| interpolated, constant power
     beyond the last grid speed. :func:`capability_at` with the scale computed here."""
-    return capability_at(w_axis, T_axis, capability_scale(w_axis), w)
+    return capability_at(w_axis, T_axis, capability_scale(w_axis), 0.0, w)
 
 
 def capability_scale(w_axis: np.ndarray) -> float:
@@ -78,15 +78,29 @@ def capability_scale(w_axis: np.ndarray) -> float:
     return (w_axis.shape[0] - 1) / w_axis[w_axis.shape[0] - 1]
 
 
-def capability_at(w_axis: np.ndarray, T_axis: np.ndarray, scale: float, w: float) -> float:
-    """:func:`capability_torque` with the grid's ``scale`` (:func:`capability_scale`)
-    computed once, in the record: the kernels' form.
+def capability_flat(w_axis: np.ndarray, T_axis: np.ndarray) -> float:
+    """The end of the curve's plateau: the highest grid speed w_j with T_0 = … = T_j
+    (0 without a plateau), for :func:`capability_at` (build time)."""
+    same = np.nonzero(T_axis != T_axis[0])[0]
+    j = int(same[0]) - 1 if same.size else T_axis.shape[0] - 1
+    return float(w_axis[j])
 
-    The grid is uniform from 0 (as built here), so the cell is guessed by one product
-    |w|·scale and corrected by one cell for rounding, instead of a bisection: the same
-    cell, hence the same value, as :func:`blocksim.kernels.interp1`.
+
+def capability_at(w_axis: np.ndarray, T_axis: np.ndarray, scale: float, w_flat: float,
+                  w: float) -> float:
+    """:func:`capability_torque` with the grid's ``scale`` (:func:`capability_scale`) and
+    plateau end ``w_flat`` (:func:`capability_flat`) computed once, in the record: the
+    kernels' form.
+
+    Below w_flat both ends of the cell hold T_0, so the interpolation gives T_0 + f·0 =
+    T_0 exactly: returned without the search. Elsewhere the grid is uniform from 0 (as
+    built here), so the cell is guessed by one product |w|·scale and corrected by one cell
+    for rounding, instead of a bisection: the same cell, hence the same value, as
+    :func:`blocksim.kernels.interp1`.
     """
     a = abs(w)
+    if a < w_flat:
+        return T_axis[0]
     n = w_axis.shape[0]
     w_end = w_axis[n - 1]
     if a >= w_end:

@@ -325,13 +325,14 @@ def road_output(t, x, z, u, p, y):
     i_f = cell(p.d, p.d_index, p.d_scale, s_f)  # one search per point (bucket index)
     i_r = cell(p.d, p.d_index, p.d_scale, s_r)
     i = cell(p.d, p.d_index, p.d_scale, s)
+    grade = interp1_cell(p.d, p.grade, i, s)
+    kappa = interp1_cell(p.d, p.kappa, i, s)  # before the stores: one weight for both
     y[0] = road_mu(p, p.mu_left, i_f, s_f)
     y[1] = road_mu(p, p.mu_right, i_f, s_f)
     y[2] = road_mu(p, p.mu_left, i_r, s_r)
     y[3] = road_mu(p, p.mu_right, i_r, s_r)
-    grade = interp1_cell(p.d, p.grade, i, s)
     y[4] = grade if grade == 0.0 else math.atan(grade)  # atan(±0) = ±0: a flat road
-    y[5] = interp1_cell(p.d, p.kappa, i, s)
+    y[5] = kappa
     y[6] = s
 
 

@@ -63,13 +63,19 @@ from pydantic import model_validator
 
 from blocksim import Block, Param, Port, register
 
-from .capability_table import CapabilityParams, capability_at, capability_scale
+from .capability_table import (
+    CapabilityParams,
+    capability_at,
+    capability_flat,
+    capability_scale,
+)
 
 
 class SteerBrakeRecord(NamedTuple):
     cap_w: np.ndarray  # rad/s
     cap_T: np.ndarray  # N*m
     cap_scale: float  # grid cells per rad/s (capability_scale)
+    cap_flat: float  # rad/s, end of the plateau (capability_flat)
     k_g: float  # 1
     eta_g: float  # 1
     n_d: float  # number of drive units
@@ -108,7 +114,7 @@ def steer_brake_output(t, x, z, u, p, y):
     P_sum = 0.0
     for j in range(2):
         w_M = u[2 + j]
-        cap = capability_at(p.cap_w, p.cap_T, p.cap_scale, w_M)
+        cap = capability_at(p.cap_w, p.cap_T, p.cap_scale, p.cap_flat, w_M)
         if req <= 0.0:
             # no braking: req is ±0 and the limit ≥ 0, so min(req, limit) is req, and
             # ±0·η_g/k_g, ±0·ω/k_g are the zeros ±0, ±0·ω: the same bits, no division
@@ -205,6 +211,7 @@ class SteerBrake(Block):
         cap = q.capability()
         return SteerBrakeRecord(
             cap_w=cap.w.copy(), cap_T=cap.T.copy(), cap_scale=capability_scale(cap.w),
+            cap_flat=capability_flat(cap.w, cap.T),
             k_g=q.k_g, eta_g=q.eta_g,
             n_d=float(q.n_d), T_brake_max=q.T_brake_max, front_share=q.front_share,
             T_free=q.T_brake_max if q.T_regen_free is None else q.T_regen_free,
