@@ -245,7 +245,7 @@ def product_output(t, x, z, u, p, y):
                 num *= u[k * w + i]
             else:
                 den *= u[k * w + i]
-        y[i] = safe_div(num, den)
+        y[i] = num if den == 1.0 else safe_div(num, den)  # num/1 is num: no division
 
 
 @register("math.product")

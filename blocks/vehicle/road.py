@@ -302,6 +302,17 @@ class RoadRecord(NamedTuple):
     l_f: float  # m, COG to front axle
     l_r: float  # m, COG to rear axle
     mu_previous: int  # 1: μ holds from its row on; 0: linear
+    mu_const: int  # 1: μ held (previous) and both columns constant (constant_column)
+    lines_const: int  # 1: grade and curvature columns constant (a straight, even road)
+
+
+def constant_column(values: np.ndarray) -> bool:
+    """True when every lookup of ``values`` (held or linear, at any position but nan)
+    gives values[0]: every entry has the bits of the first, and it is not −0 (the linear
+    value is v_i + w·(v_i+1 − v_i) = v_0 + w·0, and −0 + 0 is +0). Build time."""
+    bits = np.ascontiguousarray(values, dtype=np.float64).view(np.int64)
+    return bool(np.all(bits == bits[0])) and not (values[0] == 0.0
+                                                  and np.signbit(values[0]))
 
 
 def road_position(x: float, closed: int, length: float) -> float:
@@ -319,18 +330,33 @@ def road_mu(p, table: np.ndarray, i: int, s: float) -> float:
 
 
 def road_output(t, x, z, u, p, y):
+    # constant columns (mu_const, lines_const) give their first value, as the lookups do
     s = road_position(u[0], p.closed, p.length)
-    s_f = road_position(u[0] + p.l_f, p.closed, p.length)
-    s_r = road_position(u[0] - p.l_r, p.closed, p.length)
-    i_f = cell(p.d, p.d_index, p.d_scale, s_f)  # one search per point (bucket index)
-    i_r = cell(p.d, p.d_index, p.d_scale, s_r)
-    i = cell(p.d, p.d_index, p.d_scale, s)
-    grade = interp1_cell(p.d, p.grade, i, s)
-    kappa = interp1_cell(p.d, p.kappa, i, s)  # before the stores: one weight for both
-    y[0] = road_mu(p, p.mu_left, i_f, s_f)
-    y[1] = road_mu(p, p.mu_right, i_f, s_f)
-    y[2] = road_mu(p, p.mu_left, i_r, s_r)
-    y[3] = road_mu(p, p.mu_right, i_r, s_r)
+    if p.mu_const == 1:
+        mu_fl = p.mu_left[0]
+        mu_fr = p.mu_right[0]
+        mu_rl = mu_fl
+        mu_rr = mu_fr
+    else:
+        s_f = road_position(u[0] + p.l_f, p.closed, p.length)
+        s_r = road_position(u[0] - p.l_r, p.closed, p.length)
+        i_f = cell(p.d, p.d_index, p.d_scale, s_f)  # one search per point (bucket index)
+        i_r = cell(p.d, p.d_index, p.d_scale, s_r)
+        mu_fl = road_mu(p, p.mu_left, i_f, s_f)
+        mu_fr = road_mu(p, p.mu_right, i_f, s_f)
+        mu_rl = road_mu(p, p.mu_left, i_r, s_r)
+        mu_rr = road_mu(p, p.mu_right, i_r, s_r)
+    if p.lines_const == 1 and s == s:
+        grade = p.grade[0]
+        kappa = p.kappa[0]
+    else:
+        i = cell(p.d, p.d_index, p.d_scale, s)
+        grade = interp1_cell(p.d, p.grade, i, s)
+        kappa = interp1_cell(p.d, p.kappa, i, s)  # before the stores: one weight for both
+    y[0] = mu_fl
+    y[1] = mu_fr
+    y[2] = mu_rl
+    y[3] = mu_rr
     y[4] = grade if grade == 0.0 else math.atan(grade)  # atan(±0) = ±0: a flat road
     y[5] = kappa
     y[6] = s
@@ -399,4 +425,7 @@ class Road(Block):
             grade=r.grade.copy(), kappa=r.curvature.copy(), closed=int(r.closed),
             length=float(r.length), l_f=float(q.l_f), l_r=float(q.L_wb - q.l_f),
             mu_previous=int(q.mu_interpolation == "previous"),
+            mu_const=int(q.mu_interpolation == "previous" and constant_column(r.mu_left)
+                         and constant_column(r.mu_right)),
+            lines_const=int(constant_column(r.grade) and constant_column(r.curvature)),
         )
