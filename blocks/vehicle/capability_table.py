@@ -86,6 +86,31 @@ def capability_flat(w_axis: np.ndarray, T_axis: np.ndarray) -> float:
     return float(w_axis[j])
 
 
+def capability_floor(w_axis: np.ndarray, T_axis: np.ndarray) -> np.ndarray:
+    """Per guessed cell b = min(⌊|w|·scale⌋, n − 2): a lower bound of T_max for every |w|
+    with that guess (its cell is b − 1, b or b + 1), for :func:`capability_clamp` (build
+    time). The interpolated T between two nodes is at least the smaller of them, less its
+    rounding (a few ulps; the bound keeps a margin of 1e-12)."""
+    n = T_axis.shape[0]
+    lo = [float(np.min(T_axis[max(b - 1, 0):min(b + 3, n)])) for b in range(n - 1)]
+    return np.array(lo) * (1.0 - 1e-12)
+
+
+def capability_clamp(w_axis: np.ndarray, T_axis: np.ndarray, scale: float, w_flat: float,
+                     floor: np.ndarray, w: float, v: float) -> float:
+    """min(max(v, −T_max(w)), T_max(w)) (kernel helper): v where |v| is below
+    :func:`capability_floor`'s bound for w's cell, which is below T_max(w) (the clamp then
+    returns v: the same value without the interpolation), else the clamp of
+    :func:`capability_at`."""
+    a = abs(w)
+    n = w_axis.shape[0]
+    if w_flat <= a < w_axis[n - 1]:  # (below the plateau end T_max is cheap: T_0)
+        if abs(v) <= floor[min(int(a * scale), n - 2)]:
+            return v
+    cap = capability_at(w_axis, T_axis, scale, w_flat, w)
+    return min(max(v, -cap), cap)
+
+
 def capability_at(w_axis: np.ndarray, T_axis: np.ndarray, scale: float, w_flat: float,
                   w: float) -> float:
     """:func:`capability_torque` with the grid's ``scale`` (:func:`capability_scale`) and

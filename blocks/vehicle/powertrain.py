@@ -60,8 +60,9 @@ from blocksim.kernels import check_axis, interp2, sat_ratio
 
 from .capability_table import (
     CapabilityParams,
-    capability_at,
+    capability_clamp,
     capability_flat,
+    capability_floor,
     capability_scale,
 )
 
@@ -89,6 +90,7 @@ class MotorSimpleRecord(NamedTuple):
     cap_T: np.ndarray  # N*m
     cap_scale: float  # grid cells per rad/s (capability_scale)
     cap_flat: float  # rad/s, end of the plateau (capability_flat)
+    cap_floor: np.ndarray  # N*m, lower bounds of T_max per guessed cell (capability_floor)
     map_w: np.ndarray  # rad/s
     map_T: np.ndarray  # N*m
     map_v: np.ndarray  # 1 (efficiency) or W (loss)
@@ -117,8 +119,8 @@ def motor_loss(T_e, w_M, p):
 
 def motor_simple_output(t, x, z, u, p, y):
     w_M = p.k_g * u[1]
-    cap = capability_at(p.cap_w, p.cap_T, p.cap_scale, p.cap_flat, w_M)
-    T_e = min(max(x[0], -cap), cap)
+    T_e = capability_clamp(p.cap_w, p.cap_T, p.cap_scale, p.cap_flat, p.cap_floor, w_M,
+                           x[0])
     T_L = T_e - p.B * w_M
     if T_L * w_M > 0.0:
         m = abs(T_L) * p.gear_motoring
@@ -134,8 +136,9 @@ def motor_simple_output(t, x, z, u, p, y):
 
 
 def motor_simple_derivative(t, x, z, u, p, dx):
-    cap = capability_at(p.cap_w, p.cap_T, p.cap_scale, p.cap_flat, p.k_g * u[1])
-    dx[0] = (min(max(u[0], -cap), cap) - x[0]) / p.tau
+    T_ref = capability_clamp(p.cap_w, p.cap_T, p.cap_scale, p.cap_flat, p.cap_floor,
+                             p.k_g * u[1], u[0])
+    dx[0] = (T_ref - x[0]) / p.tau
 
 
 @register("vehicle.motor_simple")
@@ -227,7 +230,7 @@ class MotorSimple(Block):
             w_eps=q.w_eps, tau=q.tau, B=q.B, mode=ELECTRIC_MODES[q.electric], eta_m=eta_m,
             loss_motoring=1.0 / eta_m - 1.0, loss_generating=1.0 - eta_m,
             cap_w=cap.w.copy(), cap_T=cap.T.copy(), cap_scale=capability_scale(cap.w),
-            cap_flat=capability_flat(cap.w, cap.T),
+            cap_flat=capability_flat(cap.w, cap.T), cap_floor=capability_floor(cap.w, cap.T),
             map_w=mw.copy(), map_T=mT.copy(),
             map_v=mv.copy(), signed_w=int(mw[0] < 0.0), signed_T=int(mT[0] < 0.0))
 

@@ -225,3 +225,33 @@ def test_steer_brake_without_braking_skips_the_regeneration_limit_bitwise(njit_t
                     y = np.zeros(9)
                     f(0.0, None, None, u, p, y)
                     assert np.r_[y[:2], y[6], y[8]].tobytes() == want.tobytes(), (u, f)
+
+
+def _curves():
+    from blocksim.blocks.vehicle.powertrain import MotorSimple
+
+    motor = MotorSimple("m", MotorSimple.Params(
+        machine=ROOT / "diagrams" / "params" / "machine_ref.yaml", v_dc=360.0, k_g=7.0,
+        tau=0.005, eta_m=0.92)).record()
+    w = np.linspace(0.0, 900.0, 61)
+    w[1:-1] *= 1.0 + 1e-10 * np.sin(np.arange(1.0, 60.0))  # uniform to 1e-9, as a map's
+    bumpy = 100.0 + 30.0 * np.cos(w / 50.0)  # not monotonic
+    return {"machine": (motor.cap_w, motor.cap_T), "map-like": (w, bumpy)}
+
+
+@pytest.mark.parametrize("name", ["machine", "map-like"])
+def test_capability_clamp_is_the_clamp_by_the_interpolated_curve_bitwise(name, njit_tree):
+    w_axis, T_axis = _curves()[name]
+    scale, flat = ct.capability_scale(w_axis), ct.capability_flat(w_axis, T_axis)
+    floor = ct.capability_floor(w_axis, T_axis)
+    comp = njit_tree(ct.capability_clamp)
+    rng = np.random.default_rng(3)
+    ws = np.r_[points(w_axis)[:-1], rng.uniform(-1.2, 1.2, 300) * w_axis[-1]]
+    for w in ws:
+        cap = ct.capability_torque(w_axis, T_axis, w)
+        for v in (0.0, -0.0, 0.5 * cap, -0.9 * cap, cap, -cap, np.nextafter(cap, 0.0),
+                  np.nextafter(cap, np.inf), -np.nextafter(cap, np.inf), 1.01 * cap, 1e4,
+                  -1e4, rng.uniform(-cap, cap), math.nan):
+            want = min(max(v, -cap), cap)
+            for f in (ct.capability_clamp, comp):
+                assert bits(f(w_axis, T_axis, scale, flat, floor, w, v)) == bits(want), (w, v)
