@@ -112,9 +112,13 @@ def steer_brake_output(t, x, z, u, p, y):
     req = min(D, max(p.T_free, rear_target)) / p.n_d
     R_sum = 0.0
     P_sum = 0.0
+    cap = 0.0
+    limit = 0.0
     for j in range(2):
         w_M = u[2 + j]
-        cap = capability_at(p.cap_w, p.cap_T, p.cap_scale, p.cap_flat, w_M)
+        same = j == 1 and w_M == u[2]  # both motors at one speed: one lookup (same value)
+        if not same:
+            cap = capability_at(p.cap_w, p.cap_T, p.cap_scale, p.cap_flat, w_M)
         if req <= 0.0:
             # no braking: req is ±0 and the limit ≥ 0, so min(req, limit) is req, and
             # ±0·η_g/k_g, ±0·ω/k_g are the zeros ±0, ±0·ω: the same bits, no division
@@ -122,7 +126,9 @@ def steer_brake_output(t, x, z, u, p, y):
             y[j] = acc * cap - R
             P_sum -= R * w_M
         else:
-            R = min(req, regen_limit(w_M, cap, p))
+            if not same:  # (req > 0 for both motors: j = 0 computed it)
+                limit = regen_limit(w_M, cap, p)
+            R = min(req, limit)
             y[j] = acc * cap - R * p.eta_g / p.k_g
             P_sum -= R * w_M / p.k_g
         R_sum += R

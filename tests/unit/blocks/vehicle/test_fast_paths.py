@@ -186,9 +186,10 @@ def test_road_driver_plan_lookups_on_the_lap():
         assert bits(got[0]) == bits(ref[0]) and bits(got[1]) == bits(ref[1]), x
 
 
-def test_steer_brake_without_braking_skips_the_regeneration_limit_bitwise(njit_tree):
-    """While β = 0 the kernel takes R = req without regen_limit: the same bits as
-    R = min(req, regen_limit) and the divisions by k_g it skips (reference below)."""
+def test_steer_brake_fast_paths_are_bitwise_the_full_computation(njit_tree):
+    """While β = 0 the kernel takes R = req without regen_limit, and two motors at one
+    speed share one lookup: the same bits as R = min(req, regen_limit) per motor and the
+    divisions by k_g it skips (reference below)."""
     from blocksim.blocks.vehicle.steer_brake import SteerBrake, regen_limit, steer_brake_output
     from blocksim.model import load_parameters
 
@@ -218,13 +219,14 @@ def test_steer_brake_without_braking_skips_the_regeneration_limit_bitwise(njit_t
     comp = njit_tree(steer_brake_output)
     for w in (-300.0, -1.0, -0.0, 0.0, 5.0, p.w_lo, p.w_hi, 150.0, 400.0, 1000.0, 2000.0):
         for acc in (0.0, 0.4, 1.0):
-            for beta in (0.0, -0.0, -0.5, 1e-9, 0.3):
-                u = np.array([acc, beta, w, 0.7 * w])
-                want = reference(u)
-                for f in (steer_brake_output, comp):
-                    y = np.zeros(9)
-                    f(0.0, None, None, u, p, y)
-                    assert np.r_[y[:2], y[6], y[8]].tobytes() == want.tobytes(), (u, f)
+            for beta in (0.0, -0.0, -0.5, 1e-9, 0.3, 1.0):
+                for w2 in (w, -w, 0.7 * w):  # one speed: one lookup for both motors
+                    u = np.array([acc, beta, w, w2])
+                    want = reference(u)
+                    for f in (steer_brake_output, comp):
+                        y = np.zeros(9)
+                        f(0.0, None, None, u, p, y)
+                        assert np.r_[y[:2], y[6], y[8]].tobytes() == want.tobytes(), (u, f)
 
 
 def _curves():
@@ -255,3 +257,18 @@ def test_capability_clamp_is_the_clamp_by_the_interpolated_curve_bitwise(name, n
             want = min(max(v, -cap), cap)
             for f in (ct.capability_clamp, comp):
                 assert bits(f(w_axis, T_axis, scale, flat, floor, w, v)) == bits(want), (w, v)
+
+
+def test_drivers_road_load_on_a_flat_road_skips_cos_and_sin_bitwise(njit_tree):
+    from blocksim.blocks.vehicle.speed_plan import Car, road_load
+
+    car = Car(m=1745.0, m_eff=1800.0, c_roll=154.0, mg=17118.45, k_aero=0.39, F_drive_max=7e3,
+              P_drive_max=2e5, F_brake_max=17e3, v_eps=0.1)
+    comp = njit_tree(road_load)
+    for v in (0.0, -0.0, 0.05, -0.05, 0.1, -0.1, 3.0, -2.0, 40.0, math.nan):
+        for alpha in (0.0, -0.0, 0.03, -0.05):
+            sat = min(max(v / car.v_eps, -1.0), 1.0)
+            want = (car.c_roll * math.cos(alpha) * sat + car.mg * math.sin(alpha)
+                    + car.k_aero * v * abs(v))
+            assert bits(road_load(car, v, alpha)) == bits(want), (v, alpha)
+            assert bits(comp(car, v, alpha)) == bits(want), (v, alpha)
