@@ -54,7 +54,7 @@ from blocksim.blocks.core.sources import check_time, parse_csv, read_cycle
 from blocksim.blocks.electrical.grid import axis_index, cell
 from blocksim.kernels import interp1_cell, previous_cell
 
-from .road import load_road
+from .road import constant_column, load_road
 from .speed_plan import Car, drive_capacity, load_style, plan_speed, road_load, tolerance_band
 
 HOLD_DECAY = 2.0  # 1/s, decay rate of the integral while the brake is held at standstill
@@ -355,6 +355,7 @@ class RoadDriverRecord(NamedTuple):
     d_index: np.ndarray  # bucket → cell of ``d``
     d_scale: float  # buckets per m
     grade: np.ndarray  # 1
+    flat: int  # 1: every grade entry +0 (road.constant_column): alpha = +0 everywhere
     closed: int
     length: float  # m
     step: float  # m, plan grid step
@@ -408,11 +409,15 @@ def road_driver_command(xi, u, p):
     if v_pre < v_ref:  # braking ahead: follow the plan t_preview early (never later)
         target = v_pre
         a_ff = a_pre
-    v_ahead, _ = plan_at(p, pos + max(v * p.t_preview, p.step))
-    s = pos - p.length * math.floor(pos / p.length) if p.closed == 1 else pos
-    grade = interp1_cell(p.d, p.grade, cell(p.d, p.d_index, p.d_scale, s), s)
-    alpha = grade if grade == 0.0 else math.atan(grade)  # atan(±0) = ±0: a flat road
-    hold = v_ahead <= p.v_stop and abs(v) < p.v_stop
+    if p.flat == 1 and pos == pos:
+        alpha = 0.0  # the lookup's +0 (and atan(+0) = +0), without it
+    else:
+        s = pos - p.length * math.floor(pos / p.length) if p.closed == 1 else pos
+        grade = interp1_cell(p.d, p.grade, cell(p.d, p.d_index, p.d_scale, s), s)
+        alpha = grade if grade == 0.0 else math.atan(grade)  # atan(±0) = ±0
+    # the target ahead matters only near standstill: looked up only there
+    hold = (abs(v) < p.v_stop
+            and plan_at(p, pos + max(v * p.t_preview, p.step))[0] <= p.v_stop)
     return pedal_law(target - v, a_ff, xi, v, alpha, hold, p), v_ref
 
 
@@ -538,6 +543,7 @@ class DriverRoad(Block):
             s=plan.s.copy(), s_index=si, s_scale=ss, w_first=plan.w_first.copy(),
             a_first=accel(plan.w_first), w_lap=plan.w_lap.copy(), a_lap=accel(plan.w_lap),
             d=road.distance.copy(), d_index=di, d_scale=ds, grade=road.grade.copy(),
+            flat=int(constant_column(road.grade) and road.grade[0] == 0.0),
             closed=int(road.closed), length=float(road.length),
             step=float(h), t_preview=q.t_preview,
             **pedal_fields(q, style.a_dec_max, style.a_acc_max),

@@ -272,3 +272,22 @@ def test_drivers_road_load_on_a_flat_road_skips_cos_and_sin_bitwise(njit_tree):
                     + car.k_aero * v * abs(v))
             assert bits(road_load(car, v, alpha)) == bits(want), (v, alpha)
             assert bits(comp(car, v, alpha)) == bits(want), (v, alpha)
+
+
+def test_road_driver_on_a_flat_road_skips_the_grade_lookup_bitwise():
+    from blocksim.blocks.vehicle.driver import road_driver_command
+
+    d = DriverRoad("drv", DriverRoad.Params(file=LAP, style="normal", v_max=150 / 3.6,
+                                            m=1745.0, C_r=0.009, C_d=0.3, A_f=2.168,
+                                            F_drive_max=7700.0, P_drive_max=2e5,
+                                            F_brake_max=17000.0))
+    p = d.record()
+    assert p.flat == 1
+    general = p._replace(flat=0)
+    rng = np.random.default_rng(5)
+    for pos in np.r_[rng.uniform(-5.0, 3.0 * p.length, 400), 0.0, p.length]:
+        for v in (0.0, 0.05, -0.05, 3.0, 25.0):
+            for xi in (0.0, -0.3, 2.0):
+                u = np.array([pos, v])
+                a, b = road_driver_command(xi, u, p), road_driver_command(xi, u, general)
+                assert np.array([*a[0], a[1]]).tobytes() == np.array([*b[0], b[1]]).tobytes()
