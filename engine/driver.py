@@ -27,6 +27,7 @@ from .checks import Checked
 from .errors import BlocksimError, SimulationError
 from .plan import Plan, log_column_info
 from .recorder import RecorderSink, Sink
+from .side_by_side import parts_to_run, run_parts
 from .solvers import SOLVERS
 from .solvers.fixed import DEFAULT_CHUNK_BUDGET, run_fixed
 from .stepped import SteppedRun
@@ -131,23 +132,19 @@ def simulate(checked: Checked, p: Plan, backend: str, sink: Sink,
     """
     s = checked.model.solver
     solver = SOLVERS[s.method]
+    notice = notice or logged_notice(checked)
+    if backend != "python":
+        parts = parts_to_run(p, solver.tableau)
+        if parts:
+            out = _simulate_parts(checked, p, parts, backend, sink, progress, chunk_budget,
+                                  require_compiled, notice)
+            if out is not None:
+                return out
     runner: Any = None
     note = ""
     compile_s = 0.0
     if backend != "python":
-        from .backends import numba as compiled
-
-        t0 = time.perf_counter()
-        try:
-            runner, note, reused = compiled.select(p, s.method, backend,
-                                                   notice or logged_notice(checked))
-        except BlocksimError as exc:
-            if require_compiled:
-                raise BlocksimError(f"{require_compiled}: {exc}") from None
-            raise
-        if runner is None and require_compiled:
-            raise BlocksimError(f"{require_compiled}: {note.split(': ', 1)[-1]}")
-        compile_s = 0.0 if reused else time.perf_counter() - t0
+        runner, note, compile_s = _compiled(p, s.method, backend, require_compiled, notice)
     if runner is None:
         from .backends.python import Interpreter
 
@@ -188,4 +185,72 @@ def simulate(checked: Checked, p: Plan, backend: str, sink: Sink,
     meta["wall_time_s"] = time.perf_counter() - start
     if meta["backend"] == "numba":
         p.runners.append(runner)  # the next run of this plan resets and reuses it
+    return Outcome(meta, status, message, error, chunks)
+
+
+def _compiled(p: Plan, method: str, backend: str, require_compiled: str,
+              notice: CompileNotice) -> tuple[Any, str, float]:
+    """(the compiled runner of ``p`` or None, a note, seconds spent compiling)."""
+    from .backends import numba as compiled
+
+    t0 = time.perf_counter()
+    try:
+        runner, note, reused = compiled.select(p, method, backend, notice)
+    except BlocksimError as exc:
+        if require_compiled:
+            raise BlocksimError(f"{require_compiled}: {exc}") from None
+        raise
+    if runner is None and require_compiled:
+        raise BlocksimError(f"{require_compiled}: {note.split(': ', 1)[-1]}")
+    return runner, note, 0.0 if reused else time.perf_counter() - t0
+
+
+def _simulate_parts(checked: Checked, p: Plan, parts: list[Plan], backend: str, sink: Sink,
+                    progress: Callable[[float, float], None] | None, chunk_budget: int,
+                    require_compiled: str, notice: CompileNotice) -> Outcome | None:
+    """Run the independent parts of ``p`` side by side (engine/side_by_side.py); None
+    when one of them would not compile (the whole diagram then runs as one)."""
+    tab = SOLVERS[checked.model.solver.method].tableau
+    assert tab is not None
+    told: list[float] = []
+
+    def once(what: str, seconds: float) -> None:  # one notice for all the parts
+        if what == "start" and not told:
+            notice("start", 0.0)
+        told.append(seconds)
+
+    runners: list[Any] = []
+    compile_s = 0.0
+    for q in parts:
+        runner, note, seconds = _compiled(q, checked.model.solver.method, backend,
+                                          require_compiled, once)
+        compile_s += seconds
+        if runner is None:
+            for r, qq in zip(runners, parts, strict=False):
+                qq.runners.append(r)
+            return None
+        runners.append(runner)
+    if told:
+        notice("done", compile_s)
+    meta = metadata(checked, p, "numba")
+    meta["compile_s"] = compile_s
+    meta["parts"] = len(parts)
+
+    def tick(k: int) -> None:
+        if progress is not None:
+            progress(k * p.h, p.t_end)
+
+    start = time.perf_counter()
+    status, message, chunks = "ok", "", 0
+    error: BaseException | None = None
+    try:
+        chunks = run_parts(runners, parts, p, tab, sink, tick if progress else None,
+                           chunk_budget)
+    except SimulationError as exc:
+        status, message, error = "failed", str(exc), exc
+    except KeyboardInterrupt as exc:
+        status, message, error = "interrupted", str(exc) or "interrupted by the user", exc
+    meta["wall_time_s"] = time.perf_counter() - start
+    for r, q in zip(runners, parts, strict=True):
+        q.runners.append(r)
     return Outcome(meta, status, message, error, chunks)

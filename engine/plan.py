@@ -104,6 +104,9 @@ class Plan:
     groups: list[Group] = field(default_factory=list)
     #: compiled runners of this plan not in use (a run takes one, resets it, gives it back)
     runners: list[Any] = field(default_factory=list, repr=False)
+    #: the plans of its independent parts ([] when it is one part; None: not looked at
+    #: yet), blocksim.parts.plan_parts
+    parts: list[Plan] | None = field(default=None, repr=False)
 
     @property
     def t_end(self) -> float:

@@ -58,15 +58,19 @@ def process_pool(workers: int) -> ProcessPoolExecutor:
         _POOLS.pop(workers, None)
         pool = _POOLS[workers] = ProcessPoolExecutor(
             max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-            initializer=_watch_parent, initargs=(os.getpid(),))
+            initializer=_worker_start, initargs=(os.getpid(),))
     return pool
 
 
-def _watch_parent(parent: int) -> None:
-    """In a pool worker: exit when the sweep's process is gone (killed, crashed), instead
-    of waiting for tasks that never come."""
+def _worker_start(parent: int) -> None:
+    """In a pool worker: one thread per run (the pool already fills the cores; the parts
+    of a diagram would otherwise run side by side in each worker, engine/side_by_side.py),
+    and exit when the sweep's process is gone (killed, crashed), instead of waiting for
+    tasks that never come."""
     import threading
     import time
+
+    os.environ.setdefault("BLOCKSIM_THREADS", "1")
 
     def watch() -> None:
         while os.getppid() == parent:
