@@ -433,6 +433,17 @@ def cmd_check(args: argparse.Namespace) -> int:
         for inserted in m.boundaries:
             for line in inserted.describe():
                 print(f"    {line}")
+    from .parts import split
+
+    parts = split(checked)
+    if parts:
+        print(f"  independent parts: {len(parts)} (no signal between them; the compiled "
+              "backend runs them side by side, a thread each, in runs of 10^5 steps or more)")
+        for i, part in enumerate(parts, 1):
+            names = list(part.model.blocks)
+            shown = ", ".join(names[:6]) + (f" (+{len(names) - 6} more)" if len(names) > 6
+                                            else "")
+            print(f"    {i}. {len(names)} blocks: {shown}")
     print("  algebraic loops: none")
     from .unitflow import unknown_units
 

@@ -8,6 +8,12 @@ runs every case to its own end; case 3 then takes minutes). Targets of issue 10:
 (two thermal drives and the detailed vehicle per approach) ≥ 20× real time; case 3's
 full run under 2 minutes after compilation.
 
+Side by side: a case whose diagram holds independent parts (the three cars of case 3,
+the two approaches of case 2, the two variants of cases 1 and 4) runs them in a thread
+each (engine/side_by_side.py) in runs of at least 10⁵ base steps; the lines "side by side"
+give the wall time per simulated second of the parts side by side and of the diagram as
+one loop (``BLOCKSIM_THREADS=1``), alternating in one process, and their ratio.
+
 CPU/sim s is the CPU time of a run alone (the least of three, in one process with the
 compiled loop loaded): on a shared machine wall times vary by 2× from run to run. A case
 whose vehicle side is integrated at the communication step (``side_solver:``) is also
@@ -87,6 +93,34 @@ def cpu(cases: list[str], t_end: float, cache: str, rounds: int = 3) -> list[flo
     return [float(v) for v in done.stdout.split()]
 
 
+WALL_RUN = """
+import os, sys, time, blocksim
+t_end, rounds = float(sys.argv[1]), int(sys.argv[2])
+c = blocksim.load(sys.argv[3])
+best = {}
+for threads in ("1", "", "1", "") + ("1", "") * (rounds - 1):  # first pair: compile
+    os.environ["BLOCKSIM_THREADS"] = threads
+    t0 = time.perf_counter()
+    res = blocksim.run(c, t_end=t_end, backend="numba")
+    dt = time.perf_counter() - t0
+    key = res.metadata.get("parts", 1)
+    best[key] = min(best.get(key, float("inf")), dt)
+print(max(best), best[1], best[max(best)])
+"""
+
+
+def side_by_side(case: str, t_end: float, cache: str, rounds: int = 3
+                 ) -> tuple[int, float, float]:
+    """(parts, wall s of the whole loop, wall s of the parts side by side): the least of
+    ``rounds`` runs each, alternating, in one new process."""
+    env = {**os.environ, "BLOCKSIM_CACHE_DIR": cache}
+    done = subprocess.run([sys.executable, "-c", WALL_RUN, str(t_end), str(rounds),
+                           str(THESIS / f"{case}.yaml")],
+                          env=env, capture_output=True, text=True, check=True)
+    n, whole, parts = done.stdout.split()
+    return int(n), float(whole), float(parts)
+
+
 def one_step_copy(case: str) -> str | None:
     """A copy of the case without ``side_solver:`` (None when it has none)."""
     text = (THESIS / f"{case}.yaml").read_text()
@@ -141,6 +175,7 @@ def main(full: bool, only: list[str]) -> None:
                 cold = run(case, t_end, cache)
                 warm = run(case, t_end, cache)
                 cpus = cpu([case] + ([copy] if copy else []), min(t_end, 10.0), cache)
+                n, whole, parts = side_by_side(case, min(t_end, 10.0), cache)
         finally:
             if copy:
                 (THESIS / f"{copy}.yaml").unlink()
@@ -152,6 +187,15 @@ def main(full: bool, only: list[str]) -> None:
         if not full and end > quick:
             print(f"{'':28s} full run ({end:g} s) ≈ {per_cpu * end:.0f} s of CPU after "
                   "compilation")
+        stretch = min(t_end, 10.0)
+        if n > 1:
+            print(f"{'  side by side':28s} {stretch:7.1f} {n:5d} parts {'':19s} "
+                  f"{parts / stretch * 1e3:9.1f}ms {stretch / parts:10.1f}x   as one loop "
+                  f"{whole / stretch * 1e3:.1f}ms: {whole / parts:.2f}x less wall time")
+            if end > stretch:
+                print(f"{'':28s} full run ({end:g} s) ≈ {parts / stretch * end:.0f} s of "
+                      f"wall time after compilation side by side ({whole / stretch * end:.0f}"
+                      " s as one loop)")
         if copy:
             cpu1 = cpus[1] / min(t_end, 10.0)
             print(f"{'  one step (no side_solver)':28s} {'':7s} {'':13s} {'':13s} {'':11s} "

@@ -213,3 +213,14 @@ def test_join_gives_every_row_once_in_order_whatever_the_chunks(chunks):
     assert np.array_equal(rec.time[:n], np.arange(n))
     for i in range(k):
         assert np.array_equal(rec.data[:n, k - 1 - i], np.arange(n) + 1000 * i)
+
+
+def test_check_lists_the_parts(run_cli, tmp_path):
+    import yaml
+
+    path = tmp_path / "three.yaml"
+    path.write_text(yaml.safe_dump(oscillators(("a", "b", "c")), sort_keys=False))
+    code, out, _ = run_cli("check", path)
+    assert code == 0 and "independent parts: 3" in out
+    assert "1. 6 blocks: u, clock, a_x, a_v, a_k, a_a" in out
+    assert "3. 5 blocks: u, c_x" in out
