@@ -76,3 +76,18 @@ def test_case3_drivers_order_and_heat():
     assert x["aggressive"] > x["normal"] > x["defensive"]
     for short in ("agg", "nor", "def"):
         assert res[f"{short}_rl.T_w"][-1] > 65.0
+
+
+def test_case3_cars_side_by_side_equal_one_loop(monkeypatch):
+    """The three cars run as three parts side by side (engine/side_by_side.py), bitwise
+    as the diagram run as one loop: co-simulation sides at their step, thermal drives."""
+    from blocksim import side_by_side
+
+    monkeypatch.setattr(side_by_side, "MIN_STEPS", 0)
+    monkeypatch.setenv("BLOCKSIM_THREADS", "2")
+    parts = run("case3_drivers", 0.5)
+    monkeypatch.setenv("BLOCKSIM_THREADS", "1")
+    whole = run("case3_drivers", 0.5)
+    assert parts.metadata["parts"] == 3 and "parts" not in whole.metadata
+    assert parts.columns == whole.columns
+    np.testing.assert_array_equal(parts.data, whole.data)
