@@ -18,7 +18,11 @@ optimiser) get T_max = 0.
 Kernel helper :func:`capability_torque`: linear interpolation in |ω_M| (the curve is
 symmetric in the direction of rotation; generating uses the same curve); beyond
 ``w_max`` the power of the last point is held, T_max = T(w_max)·w_max/|ω_M| (constant
-power: no torque out of nowhere above the grid, and continuous at w_max).
+power: no torque out of nowhere above the grid, and continuous at w_max). The kernels
+call its forms with build-time numbers in their records (the same values, bit for bit,
+fewer operations): :func:`capability_at` (the cell by a product; T_0 on the plateau
+without a search) and :func:`capability_clamp` (clamp(v, ±T_max), which needs no
+interpolation where |v| is below a per-cell lower bound of the curve).
 
 From an efficiency map instead (``capability_map``: an NPZ of ``blocksim efficiency-map``):
 the controlled drive's envelope T_max(ω_M) of that map (motoring; its generating envelope

@@ -109,7 +109,10 @@ def tyre_force(u_def, w, v, Fz, mu, p):
     kap = clamp(u_def * p.inv_sigma, -p.kappa_max, p.kappa_max)
     if Fz <= 0.0 or mu <= 0.0:
         return 0.0, kap
-    D = mu * Fz * (1.0 + p.p_Dx2 * (Fz - p.Fz0) / p.Fz0)
+    if p.p_Dx2 == 0.0 and Fz < math.inf:  # no load sensitivity: the factor is 1 + 0
+        D = mu * Fz
+    else:
+        D = mu * Fz * (1.0 + p.p_Dx2 * (Fz - p.Fz0) / p.Fz0)
     if D <= 0.0:
         return 0.0, kap
     av = abs(v)

@@ -291,3 +291,33 @@ def test_road_driver_on_a_flat_road_skips_the_grade_lookup_bitwise():
                 u = np.array([pos, v])
                 a, b = road_driver_command(xi, u, p), road_driver_command(xi, u, general)
                 assert np.array([*a[0], a[1]]).tobytes() == np.array([*b[0], b[1]]).tobytes()
+
+
+def test_tyre_without_load_sensitivity_skips_its_factor_bitwise(njit_tree):
+    """p_Dx2 = 0: D = μ·Fz, the bits of μ·Fz·(1 + 0·(Fz − Fz0)/Fz0) (reference below)."""
+    from blocksim.blocks.vehicle.tyre import Tyre, magic_formula, tyre_force
+
+    p = Tyre("t", Tyre.Params(r=0.343, sigma=0.3)).record()
+    assert p.p_Dx2 == 0.0
+
+    def reference(u_def, w, v, Fz, mu):
+        kap = min(max(u_def * p.inv_sigma, -p.kappa_max), p.kappa_max)
+        if Fz <= 0.0 or mu <= 0.0:
+            return 0.0, kap
+        D = mu * Fz * (1.0 + p.p_Dx2 * (Fz - p.Fz0) / p.Fz0)
+        if abs(v) < p.v_low:
+            k_low = p.c_low * 0.5 * (1.0 + math.cos(math.pi * abs(v) / p.v_low))
+            kap = min(max(kap + k_low * (p.r * w - v) / (p.B * p.C * D), -p.kappa_max),
+                      p.kappa_max)
+        return magic_formula(kap, p.B, p.C, p.E, D), kap
+
+    comp = njit_tree(tyre_force)
+    for Fz in (-10.0, 0.0, 1.0, 4300.0, 9000.0):
+        for mu in (0.0, 0.3, 1.0):
+            for v in (0.0, 0.4, -0.7, 20.0):
+                for u_def in (-0.5, -0.01, 0.0, 0.004, 1.0):
+                    w = (v + 0.3) / p.r
+                    want = reference(u_def, w, v, Fz, mu)
+                    for f in (tyre_force, comp):
+                        got = f(u_def, w, v, Fz, mu, p)
+                        assert bits(got[0]) == bits(want[0]) and bits(got[1]) == bits(want[1])
