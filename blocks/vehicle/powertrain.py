@@ -83,7 +83,6 @@ class MotorSimpleRecord(NamedTuple):
     tau: float  # s
     B: float  # N*m*s/rad
     mode: int  # ELECTRIC_MODES
-    eta_m: float  # 1 (constant)
     loss_motoring: float  # 1, 1/η_m − 1 (constant: loss per mechanical power, motoring)
     loss_generating: float  # 1, 1 − η_m (generating)
     cap_w: np.ndarray  # rad/s
@@ -227,7 +226,7 @@ class MotorSimple(Block):
         eta_m = 1.0 if q.eta_m is None else q.eta_m
         return MotorSimpleRecord(
             k_g=q.k_g, gear_motoring=1.0 - q.eta_g, gear_regen=1.0 / q.eta_g - 1.0,
-            w_eps=q.w_eps, tau=q.tau, B=q.B, mode=ELECTRIC_MODES[q.electric], eta_m=eta_m,
+            w_eps=q.w_eps, tau=q.tau, B=q.B, mode=ELECTRIC_MODES[q.electric],
             loss_motoring=1.0 / eta_m - 1.0, loss_generating=1.0 - eta_m,
             cap_w=cap.w.copy(), cap_T=cap.T.copy(), cap_scale=capability_scale(cap.w),
             cap_flat=capability_flat(cap.w, cap.T), cap_floor=capability_floor(cap.w, cap.T),
