@@ -6,6 +6,8 @@ kernel. Axes are strictly increasing float64 arrays; lookups clamp outside the g
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -85,6 +87,16 @@ def sat_ratio(v: float, eps: float) -> float:
     if v <= -eps:
         return -1.0
     return min(max(v / eps, -1.0), 1.0)
+
+
+def sin0(a: float) -> float:
+    """math.sin(a), without the call at a = ±0 (sin ±0 = ±0 exactly): a flat road's grade."""
+    return a if a == 0.0 else math.sin(a)
+
+
+def cos0(a: float) -> float:
+    """math.cos(a), without the call at a = ±0 (cos ±0 = 1 exactly)."""
+    return 1.0 if a == 0.0 else math.cos(a)
 
 
 def interp2(ax0: np.ndarray, ax1: np.ndarray, table: np.ndarray, v0: float, v1: float) -> float:

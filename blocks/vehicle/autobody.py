@@ -56,13 +56,13 @@ nose up; z > 0 up (zero at the static equilibrium on flat ground at rest).
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
 from pydantic import model_validator
 
 from blocksim import Block, BlockParams, Param, Port, SampleTime, register
+from blocksim.kernels import cos0, sin0
 
 
 class AutobodyRecord(NamedTuple):
@@ -96,7 +96,7 @@ def autobody_output(t, x, z, u, p, y):
     v = x[0]
     va = v - u[5]
     F_aero = u[4] * p.k_aero * va * abs(va)
-    F_grade = p.m * p.g * math.sin(u[6])
+    F_grade = p.m * p.g * sin0(u[6])  # (no sin call on a flat road)
     F_f, F_r = axle_loads(x, p)
     y[0] = v
     y[1] = x[1]
@@ -119,10 +119,10 @@ def autobody_derivative(t, x, z, u, p, dx):
     alpha = u[6]
     F_x = u[0] + u[1] + u[2] + u[3]
     F_f, F_r = axle_loads(x, p)
-    dx[0] = (F_x - F_aero - p.m * p.g * math.sin(alpha)) / p.m
+    dx[0] = (F_x - F_aero - p.m * p.g * sin0(alpha)) / p.m
     dx[1] = v
     dx[2] = x[3]
-    dx[3] = (F_f + F_r + L_f + L_r) / p.m - p.g * math.cos(alpha)
+    dx[3] = (F_f + F_r + L_f + L_r) / p.m - p.g * cos0(alpha)
     dx[4] = x[5]
     dx[5] = (F_f * p.l_f - F_r * p.l_r + L_f * p.l_f - L_r * p.l_r + p.h * F_x
              + (p.h_aero - p.h) * F_aero) / p.I_p

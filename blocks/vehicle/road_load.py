@@ -26,10 +26,10 @@ it as the tyre force Fx, so J·dω/dt = ΣT_w + T_brake,roll − r·F_res and v 
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 from blocksim import Block, BlockParams, Param, Port, register
+from blocksim.kernels import cos0, sin0
 
 
 class RoadLoadRecord(NamedTuple):
@@ -40,17 +40,11 @@ class RoadLoadRecord(NamedTuple):
 def road_load_output(t, x, z, u, p, y):
     va = u[0] - u[2]
     F_aero = u[1] * p.k_aero * va * abs(va)
-    alpha = u[3]
-    if alpha == 0.0:  # flat: sin(±0) = ±0, cos(±0) = 1 exactly, without the calls
-        F_grade = p.mg * alpha
-        Fz = p.mg
-    else:
-        F_grade = p.mg * math.sin(alpha)
-        Fz = p.mg * math.cos(alpha)
+    F_grade = p.mg * sin0(u[3])  # (no sin/cos calls on a flat road)
     y[0] = F_aero + F_grade
     y[1] = F_aero
     y[2] = F_grade
-    y[3] = Fz
+    y[3] = p.mg * cos0(u[3])
 
 
 @register("vehicle.road_load")

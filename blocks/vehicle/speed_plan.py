@@ -44,7 +44,7 @@ from typing import NamedTuple
 import numpy as np
 from pydantic import BaseModel, ConfigDict, ValidationError, model_validator
 
-from blocksim.kernels import sat_ratio
+from blocksim.kernels import cos0, sat_ratio, sin0
 from blocksim.yamlio import safe_load
 
 from .road import RoadProfile
@@ -128,9 +128,7 @@ class Car(NamedTuple):
 def road_load(car: Car, v: float, alpha: float) -> float:
     """F_res = C_r·m·g·cos α·sat(v/v_eps) + m·g·sin α + ½ρC_dA·v·|v|  [N] (kernel-callable)."""
     sat = sat_ratio(v, car.v_eps)
-    if alpha == 0.0:  # flat: cos(±0) = 1 and sin(±0) = ±0 exactly, without the calls
-        return car.c_roll * sat + car.mg * alpha + car.k_aero * v * abs(v)
-    return car.c_roll * math.cos(alpha) * sat + car.mg * math.sin(alpha) + car.k_aero * v * abs(v)
+    return car.c_roll * cos0(alpha) * sat + car.mg * sin0(alpha) + car.k_aero * v * abs(v)
 
 
 def drive_capacity(car: Car, v: float) -> float:

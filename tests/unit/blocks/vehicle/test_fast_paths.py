@@ -23,7 +23,15 @@ from blocksim.blocks.vehicle.battery import Battery, battery_state
 from blocksim.blocks.vehicle.driver import DriverRoad, pad_table
 from blocksim.blocks.vehicle.road import Road, constant_column, load_road, road_output
 from blocksim.blocks.vehicle.speed_plan import tolerance_band
-from blocksim.kernels import find_interval, interp1, interp1_cell, previous_cell, sat_ratio
+from blocksim.kernels import (
+    cos0,
+    find_interval,
+    interp1,
+    interp1_cell,
+    previous_cell,
+    sat_ratio,
+    sin0,
+)
 
 ROOT = Path(__file__).parents[4]
 ROADS = ROOT / "diagrams" / "params" / "roads"
@@ -321,3 +329,11 @@ def test_tyre_without_load_sensitivity_skips_its_factor_bitwise(njit_tree):
                     for f in (tyre_force, comp):
                         got = f(u_def, w, v, Fz, mu, p)
                         assert bits(got[0]) == bits(want[0]) and bits(got[1]) == bits(want[1])
+
+
+def test_sin0_cos0_are_sin_and_cos_bitwise(njit_tree):
+    s, c = njit_tree(sin0), njit_tree(cos0)
+    for a in (0.0, -0.0, 5e-324, -1e-300, 0.03, -0.7, 3.0, 1e10):
+        for f, ref in ((sin0, math.sin), (s, math.sin), (cos0, math.cos), (c, math.cos)):
+            assert bits(f(a)) == bits(ref(a)), (f, a)
+    assert sin0(math.nan) != sin0(math.nan) and c(math.nan) != c(math.nan)
