@@ -177,6 +177,18 @@ def sum_output(t, x, z, u, p, y):
         y[i] = acc
 
 
+def sum_plus_output(t, x, z, u, p, y):
+    """:func:`sum_output` of two or more inputs whose signs are all '+': the same
+    additions in the same order, without reading the signs (the same bits)."""
+    n = p.signs.shape[0]
+    w = y.shape[0]
+    for i in range(w):
+        acc = 0.0
+        for k in range(n):
+            acc += u[k * w + i]
+        y[i] = acc
+
+
 @register("math.sum")
 class Sum(_OpPerInput):
     """Sum: y = Σ_k s_k·u_k with s_k = +1 for '+' and −1 for '-' in ``signs``.
@@ -199,6 +211,10 @@ class Sum(_OpPerInput):
     unit_from = "*"
 
     output = staticmethod(sum_output)
+
+    def __post_init__(self) -> None:
+        if len(self.params.signs) > 1 and set(self.params.signs) == {"+"}:
+            self.output = sum_plus_output
 
     def output_units(self, inputs: dict[str, str]) -> dict[str, str]:
         """The inputs' unit; for absolute temperatures (degC) the sign count decides:
@@ -248,6 +264,18 @@ def product_output(t, x, z, u, p, y):
         y[i] = num if den == 1.0 else safe_div(num, den)  # num/1 is num: no division
 
 
+def product_times_output(t, x, z, u, p, y):
+    """:func:`product_output` of two or more inputs that are all multiplied: the same
+    products in the same order, without reading the ops (the same bits)."""
+    n = p.ops.shape[0]
+    w = y.shape[0]
+    for i in range(w):
+        num = 1.0
+        for k in range(n):
+            num *= u[k * w + i]
+        y[i] = num
+
+
 @register("math.product")
 class Product(_OpPerInput):
     """Product: y = Π_k u_k^(e_k), e_k = +1 for '*' and −1 for '/' in ``ops``.
@@ -271,6 +299,10 @@ class Product(_OpPerInput):
     outputs = (Port("y", None, description="product"),)
 
     output = staticmethod(product_output)
+
+    def __post_init__(self) -> None:
+        if len(self.params.ops) > 1 and set(self.params.ops) == {"*"}:
+            self.output = product_times_output
 
     op_field, plus = "ops", "*"
     input_description, output_description = "factor (or divisor for '/')", "product"

@@ -288,3 +288,32 @@ def test_rate_limiter_at_the_base_step_through_the_engine():
     t = res.time
     expected = np.clip(10.0 * (t - 0.1 + 1e-3), 0.0, 3.0) * (t >= 0.1 - 1e-12)
     np.testing.assert_allclose(res["rl.y"], expected, atol=1e-9)
+
+
+# --- all-'+' sums and all-'*' products: the specialized kernels give the same bits -----
+_EDGE = [0.0, -0.0, 1.0, -1.0, 1e308, -1e308, 5e-324, math.inf, -math.inf, math.nan, 0.1, 3.0]
+
+
+def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    return a.tobytes() == b.tobytes()
+
+
+@pytest.mark.parametrize("n, w", [(2, 1), (4, 1), (3, 2)])
+def test_all_plus_sum_and_all_times_product_kernels_are_the_general_ones(n, w):
+    rng = np.random.default_rng(n * 10 + w)
+    pool = np.array(_EDGE + list(rng.normal(size=20) * 10.0 ** rng.integers(-5, 5, 20)))
+    s = m.Sum("s", m.Sum.Params(signs="+" * n))
+    p = m.Product("p", m.Product.Params(ops="*" * n))
+    assert s.output is m.sum_plus_output and p.output is m.product_times_output
+    assert m.Sum("s", m.Sum.Params(signs="+-")).output is m.sum_output
+    assert m.Product("p", m.Product.Params(ops="*/")).output is m.product_output
+    srec, prec = s.record(), p.record()
+    for _ in range(300):
+        u = rng.choice(pool, n * w)
+        y_fast, y_general = np.zeros(w), np.zeros(w)
+        m.sum_plus_output(0.0, None, None, u, srec, y_fast)
+        m.sum_output(0.0, None, None, u, srec, y_general)
+        assert _same_bits(y_fast, y_general), u
+        m.product_times_output(0.0, None, None, u, prec, y_fast)
+        m.product_output(0.0, None, None, u, prec, y_general)
+        assert _same_bits(y_fast, y_general), u
