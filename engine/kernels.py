@@ -40,15 +40,9 @@ def find_interval(axis: np.ndarray, v: float) -> int:
 
 def interp1(axis: np.ndarray, values: np.ndarray, v: float) -> float:
     """Linear interpolation of ``values`` over ``axis`` at ``v``, clamped at the ends."""
-    if axis.shape[0] == 1:
-        return values[0]
-    if v <= axis[0]:
-        return values[0]
-    if v >= axis[axis.shape[0] - 1]:
-        return values[axis.shape[0] - 1]
-    i = find_interval(axis, v)
-    w = (v - axis[i]) / (axis[i + 1] - axis[i])
-    return values[i] + w * (values[i + 1] - values[i])
+    if axis.shape[0] == 1 or v <= axis[0] or v >= axis[axis.shape[0] - 1]:
+        return interp1_cell(axis, values, 0, v)  # an end value: no search
+    return interp1_cell(axis, values, find_interval(axis, v), v)
 
 
 def interp1_cell(axis: np.ndarray, values: np.ndarray, i: int, v: float) -> float:
