@@ -311,9 +311,11 @@ def test_all_plus_sum_and_all_times_product_kernels_are_the_general_ones(n, w):
     for _ in range(300):
         u = rng.choice(pool, n * w)
         y_fast, y_general = np.zeros(w), np.zeros(w)
-        m.sum_plus_output(0.0, None, None, u, srec, y_fast)
-        m.sum_output(0.0, None, None, u, srec, y_general)
+        with np.errstate(all="ignore"):
+            m.sum_plus_output(0.0, None, None, u, srec, y_fast)
+            m.sum_output(0.0, None, None, u, srec, y_general)
         assert _same_bits(y_fast, y_general), u
-        m.product_times_output(0.0, None, None, u, prec, y_fast)
-        m.product_output(0.0, None, None, u, prec, y_general)
+        with np.errstate(all="ignore"):
+            m.product_times_output(0.0, None, None, u, prec, y_fast)
+            m.product_output(0.0, None, None, u, prec, y_general)
         assert _same_bits(y_fast, y_general), u
