@@ -9,8 +9,9 @@ chunks of ticks (:func:`blocksim.solvers.fixed.run_fixed`) in a thread.
 
 The rows of the parts are joined by :class:`Join`: a part's rows wait until every part
 has computed the same rows, then go to the run's sink as rows of the whole diagram (its
-columns in its order). A part that runs ahead waits when it holds more than one chunk
-budget of rows nobody else has reached, so memory stays bounded. When a part fails (a
+columns in its order). Each part has its share of the run's chunk budget for its chunks,
+and waits when it holds more than that share of rows that not every part has reached, so
+the memory stays within about twice the budget. When a part fails (a
 non-finite value, a kernel that raised) or the user interrupts, every part stops at its
 next chunk; the rows that all parts computed are kept and the failure is reported as the
 whole run's.
@@ -151,9 +152,9 @@ def run_parts(runners: list[Any], plans: list[Plan], whole: Plan, tab: Tableau, 
     """
     place = {c: j for j, c in enumerate(whole.log_columns)}
     columns = [np.array([place[c] for c in q.log_columns], dtype=np.int64) for q in plans]
-    ahead = [max(1, chunk_budget // (8 * (1 + q.log_idx.size))) for q in plans]
+    budget = max(1, chunk_budget // len(plans))  # each part's share of the memory budget
+    ahead = [max(1, budget // (8 * (1 + q.log_idx.size))) for q in plans]
     join = Join(sink, columns, len(whole.log_columns), ahead)
-    budgets = [max(1, chunk_budget // len(plans))] * len(plans)
     done = [0] * len(plans)
     chunks = [0] * len(plans)
     errors: list[BaseException | None] = [None] * len(plans)
@@ -170,7 +171,7 @@ def run_parts(runners: list[Any], plans: list[Plan], whole: Plan, tab: Tableau, 
     def work(i: int) -> None:
         try:
             chunks[i] = run_fixed(runners[i], tab, join.part_sink(i),
-                                  lambda k: tick(i, k), chunk_budget=budgets[i])
+                                  lambda k: tick(i, k), chunk_budget=budget)
         except _Stopped:
             pass
         except BaseException as exc:  # noqa: BLE001 - handed to the main thread
