@@ -156,35 +156,52 @@ def simulate(checked: Checked, p: Plan, backend: str, sink: Sink,
     if note:
         meta["backend_note"] = note
 
-    def tick(k: int) -> None:
-        if progress is not None:
-            progress(k * p.h, p.t_end)
-
+    tick = _ticker(p, progress)
     # Python-stepped blocks (FMUs): stepped between chunks of the loop (engine/stepped.py)
     stepped = SteppedRun(p, runner) if SteppedRun.needed(p) else None
+
+    def run() -> int:
+        with stepped or contextlib.nullcontext():
+            if solver.tableau is not None:
+                return run_fixed(runner, solver.tableau, sink, tick,
+                                 chunk_budget=chunk_budget,
+                                 wrap=stepped.loop if stepped else None)
+            from .solvers.variable import run_variable  # scipy.integrate: 0.3 s
+
+            if not isinstance(sink, RecorderSink):
+                raise BlocksimError("a variable-step run logs into a recorder")
+            meta.update(run_variable(stepped.pieces() if stepped else runner, sink.rec,
+                                     s.method, s.rtol, s.atol, s.max_step,
+                                     tick or (lambda k: None)))
+            return 0
+
+    out = _timed(meta, run)
+    if meta["backend"] == "numba":
+        p.runners.append(runner)  # the next run of this plan resets and reuses it
+    return out
+
+
+def _ticker(p: Plan, progress: Callable[[float, float], None] | None
+            ) -> Callable[[int], None] | None:
+    """The solvers' tick callback (ticks done) as ``progress(t, t_end)``, if any."""
+    if progress is None:
+        return None
+    return lambda k: progress(k * p.h, p.t_end)
+
+
+def _timed(meta: dict[str, Any], run: Callable[[], int]) -> Outcome:
+    """Run ``run`` (it returns its chunks), timed; a failed or interrupted run is an
+    outcome, not an exception (what it logged is kept by its sink)."""
     start = time.perf_counter()
     status, message, chunks = "ok", "", 0
     error: BaseException | None = None
     try:
-        with stepped or contextlib.nullcontext():
-            if solver.tableau is not None:
-                chunks = run_fixed(runner, solver.tableau, sink, tick if progress else None,
-                                   chunk_budget=chunk_budget,
-                                   wrap=stepped.loop if stepped else None)
-            else:
-                from .solvers.variable import run_variable  # scipy.integrate: 0.3 s
-
-                if not isinstance(sink, RecorderSink):
-                    raise BlocksimError("a variable-step run logs into a recorder")
-                meta.update(run_variable(stepped.pieces() if stepped else runner, sink.rec,
-                                         s.method, s.rtol, s.atol, s.max_step, tick))
+        chunks = run()
     except SimulationError as exc:
         status, message, error = "failed", str(exc), exc
     except KeyboardInterrupt as exc:
         status, message, error = "interrupted", str(exc) or "interrupted by the user", exc
     meta["wall_time_s"] = time.perf_counter() - start
-    if meta["backend"] == "numba":
-        p.runners.append(runner)  # the next run of this plan resets and reuses it
     return Outcome(meta, status, message, error, chunks)
 
 
@@ -236,21 +253,8 @@ def _simulate_parts(checked: Checked, p: Plan, parts: list[Plan], backend: str, 
     meta["compile_s"] = compile_s
     meta["parts"] = len(parts)
 
-    def tick(k: int) -> None:
-        if progress is not None:
-            progress(k * p.h, p.t_end)
-
-    start = time.perf_counter()
-    status, message, chunks = "ok", "", 0
-    error: BaseException | None = None
-    try:
-        chunks = run_parts(runners, parts, p, tab, sink, tick if progress else None,
-                           chunk_budget)
-    except SimulationError as exc:
-        status, message, error = "failed", str(exc), exc
-    except KeyboardInterrupt as exc:
-        status, message, error = "interrupted", str(exc) or "interrupted by the user", exc
-    meta["wall_time_s"] = time.perf_counter() - start
+    tick = _ticker(p, progress)
+    out = _timed(meta, lambda: run_parts(runners, parts, p, tab, sink, tick, chunk_budget))
     for r, q in zip(runners, parts, strict=True):
         q.runners.append(r)
-    return Outcome(meta, status, message, error, chunks)
+    return out
