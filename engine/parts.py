@@ -58,12 +58,14 @@ def _boundaries_fit(model: Model, parts: list[set[str]]) -> bool:
     return True
 
 
-def _restrict(checked: Checked, own: set[str], copied: set[str]) -> Checked:
+def _restrict(checked: Checked, own: set[str], copied: set[str],
+              logged_by: dict[str, str]) -> Checked:
     """The part of ``checked`` made of the blocks ``own`` (and the sources ``copied``,
-    computed again but logged by the part that owns them)."""
+    computed again but logged by the part that owns them); ``logged_by``: each logged
+    signal's source block."""
     model = checked.model
     names = own | copied
-    logged = [s for s in log_signal_names(checked) if resolve_signal(checked, s)[0] in own]
+    logged = [s for s, block in logged_by.items() if block in own]
     sub = dataclasses.replace(
         model,
         blocks={n: b for n, b in model.blocks.items() if n in names},
@@ -100,11 +102,12 @@ def split(checked: Checked) -> list[Checked] | None:
         if c.src[0] in readers:
             readers[c.src[0]].update(i for i, p in enumerate(parts) if c.dst[0] in p)
     owner = {n: min(readers[n], default=0) for n in sources}
+    logged_by = {s: resolve_signal(checked, s)[0] for s in log_signal_names(checked)}
     out = []
     for i, own in enumerate(parts):
         mine = own | {n for n in sources if owner[n] == i}
         copied = {n for n in sources if i in readers[n] and owner[n] != i}
-        out.append(_restrict(checked, mine, copied))
+        out.append(_restrict(checked, mine, copied, logged_by))
     return out
 
 

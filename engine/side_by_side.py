@@ -89,13 +89,7 @@ class Join:
         self.cond = threading.Condition()
 
     def part_sink(self, i: int) -> Sink:
-        join = self
-
-        class PartSink(Sink):
-            def write(self, t: np.ndarray, d: np.ndarray) -> None:
-                join.put(i, t, d)
-
-        return PartSink()
+        return _PartSink(self, i)
 
     def put(self, i: int, t: np.ndarray, d: np.ndarray) -> None:
         with self.cond:
@@ -133,13 +127,21 @@ class Join:
         if n <= 0:
             return
         out = np.empty((n, self.n_columns))
-        t = np.empty(0)
         for i, cols in enumerate(self.columns):
-            t, d = self._take(i, n)
-            out[:, cols] = d
+            t, out[:, cols] = self._take(i, n)  # the same times in every part
         self.sink.write(t, out)
         self.joined += n
         self.cond.notify_all()
+
+
+class _PartSink(Sink):
+    """Part i's rows, handed to the join."""
+
+    def __init__(self, join: Join, i: int):
+        self.join, self.i = join, i
+
+    def write(self, t: np.ndarray, d: np.ndarray) -> None:
+        self.join.put(self.i, t, d)
 
 
 def run_parts(runners: list[Any], plans: list[Plan], whole: Plan, tab: Tableau, sink: Sink,
