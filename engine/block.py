@@ -176,6 +176,16 @@ class Block:
     def sample_time(self) -> SampleTime:
         return SampleTime.inherited()
 
+    def reduced(self, constant: dict[str, np.ndarray]) -> tuple[tuple[str, ...], Kernel] | None:
+        """The block with some inputs' values known: ``constant`` maps each input fed by a
+        constant block to its value. Return (the inputs its outputs still depend on, an
+        output kernel that computes the same outputs from those inputs alone, their
+        values concatenated in that order), or None (no simpler form). A switch with a
+        constant control passes one data input: ``(("u1",), copy)``. The engine then
+        computes neither the other inputs nor what feeds only them
+        (:mod:`blocksim.reduction`). Default: None."""
+        return None
+
     def infer_output_widths(self, input_widths: dict[str, int]) -> dict[str, int]:
         """Widths of the outputs, given the input widths known so far.
 

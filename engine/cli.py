@@ -421,6 +421,14 @@ def cmd_check(args: argparse.Namespace) -> int:
     print("  execution order:")
     for i, name in enumerate(checked.order, 1):
         print(f"    {i:3d}. {name} ({m.blocks[name].type_name})")
+    from .plan import plan_for
+
+    skipped = plan_for(checked).not_computed
+    if skipped:
+        print(f"  not computed ({len(skipped)}): the blocks they feed do not read them, "
+              "their constant inputs known (docs/engine.md)")
+        for name, why in skipped.items():
+            print(f"    {name}: {why}")
     described: list[Any] = [d for b in m.blocks.values()
                              if callable(d := getattr(b, "describe", None))]
     if described:  # blocks whose ports come from a file (fmi.fmu: an FMU's variables)

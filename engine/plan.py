@@ -24,6 +24,7 @@ from .block import Block, SampleTime, element_names
 from .checks import Checked, sized, step_count, timebase
 from .errors import Diagnostic, DiagramError, Location
 from .model import PortRef
+from .reduction import reduce_plan
 
 
 @dataclass
@@ -107,6 +108,10 @@ class Plan:
     #: the plans of its independent parts ([] when it is one part; None: not looked at
     #: yet), blocksim.parts.plan_parts
     parts: list[Plan] | None = field(default=None, repr=False)
+    #: blocks the run does not compute, with the reason (blocksim.reduction)
+    not_computed: dict[str, str] = field(default_factory=dict)
+    #: the blocks whose parameters decided ``not_computed`` (a change re-plans)
+    reduced_on: frozenset[str] = frozenset()
 
     @property
     def t_end(self) -> float:
@@ -263,6 +268,12 @@ def make_plan(checked: Checked, t_end: float | None = None) -> Plan:
         for k in range(w):
             columns.append(sname if w == 1 else f"{sname}[{k}]")
             idx.append(start + k)
+    reduced = reduce_plan(checked, blocks, {owner[i][0] for i in idx})
+    for i, (simpler, reads) in reduced.simpler.items():
+        blocks[i].block, blocks[i].in_idx = simpler, reads
+    skip = reduced.skipped
+    order = [i for i in order if i not in skip]
+    unique = [i for i in unique if i not in skip]
     minor = [i for i in order if blocks[i].kind == "continuous" and blocks[i].has_output]
     derivs = [i for i in unique if blocks[i].has_derivative]
     x_order = sorted(names, key=x_start.__getitem__)
@@ -283,6 +294,8 @@ def make_plan(checked: Checked, t_end: float | None = None) -> Plan:
         log_idx=np.asarray(idx, dtype=np.int64),
         signal_owner=owner,
         groups=_groups(blocks, minor, derivs, slow, model.solver.method),
+        not_computed={blocks[i].name: why for i, why in skip.items()},
+        reduced_on=reduced.read,
     )
 
 

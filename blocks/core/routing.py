@@ -12,7 +12,7 @@ Ports take any unit; a signal keeps its unit through the block.
 
 from __future__ import annotations
 
-from typing import Literal, NamedTuple
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 from pydantic import field_validator, model_validator
@@ -257,7 +257,9 @@ class Switch(Block):
     ``criterion``: ``>=`` (control >= threshold), ``>`` (control > threshold) or ``!=0``
     (control not zero; ``threshold`` unused). ``u1`` and ``u2`` share one width (that of
     y); ``control`` has width 1 (switches every element) or the same width (element by
-    element). A nan control selects u2.
+    element). A nan control selects u2 with ``>=`` and ``>``, u1 with ``!=0`` (nan is not
+    zero). With a constant control (fed by a constant block) y is a copy of the input it
+    passes, and what feeds only the other input is not computed (:meth:`reduced`).
     """
 
     class Params(BlockParams):
@@ -299,6 +301,25 @@ class Switch(Block):
         if wc not in (1, w1):
             return f"control has width {wc}: give a scalar control or one of width {w1}"
         return None
+
+    def passes_u1(self, control: float) -> bool:
+        """Does ``control`` pass the criterion (y = u1)? The kernel's comparisons."""
+        c, threshold = float(control), float(self.params.threshold)
+        if self.params.criterion == ">=":
+            return c >= threshold
+        if self.params.criterion == ">":
+            return c > threshold
+        return c != 0.0
+
+    def reduced(self, constant: dict[str, np.ndarray]) -> tuple[tuple[str, ...], Any] | None:
+        """With a constant control that picks one data input for every element: y is a
+        copy of that input."""
+        if "control" not in constant:
+            return None
+        on = {self.passes_u1(c) for c in np.asarray(constant["control"]).ravel()}
+        if len(on) != 1:
+            return None
+        return ("u1",) if on == {True} else ("u2",), copy_output
 
     def record(self) -> SwitchRecord:
         return SwitchRecord(CRITERIA.index(self.params.criterion), float(self.params.threshold))

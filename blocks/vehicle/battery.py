@@ -97,7 +97,8 @@ def battery_output(t, x, z, u, p, y):
 
 def battery_derivative(t, x, z, u, p, dx):
     soc, V, v, i, P_loss, P_chem = battery_state(x, u, p)
-    dx[0] = -P_chem / V
+    # rint: dQ/dt = −i (= −P_chem/V_oc, P_chem = V_oc·i, without the division)
+    dx[0] = -i if p.model == 0 else -P_chem / V
 
 
 @register("vehicle.battery")

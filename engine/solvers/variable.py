@@ -27,6 +27,8 @@ def _event_ticks(it: Runner) -> np.ndarray:
     n = plan.n_steps
     ticks = {0, n}
     for bp in plan.blocks:
+        if bp.name in plan.not_computed:
+            continue
         if bp.kind == "discrete":
             ticks.update(range(bp.offset, n + 1, bp.period))
         elif bp.has_update:

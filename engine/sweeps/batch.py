@@ -181,6 +181,8 @@ class Template:
         from ..checks import sized
 
         widths = self.checked.widths
+        if self.plan.reduced_on.intersection(blocks):
+            return None  # a constant the plan folded changes: planned again, on its own
         out = []
         for name, block in blocks.items():
             bp = self.index[name]

@@ -162,7 +162,9 @@ _MIXED = [
     ("math.product", {"ops": "**"}, ["u1", "u2"]),
     ("discrete.unit_delay", {"Ts": 1e-3}, ["u"]),
     ("math.abs", {}, ["u"]),
-    ("linear.integrator", {"lower": -10.0, "upper": 10.0}, ["u"]),
+    # (not linear.integrator: its output is in u's unit times s, and the random wiring
+    # would add it to dimensionless signals, which the unit check rejects)
+    ("linear.transfer_function", {"num": [1.0], "den": [1e-4, 0.01, 1.0]}, ["u"]),
     ("math.minmax", {"op": "max"}, ["u1", "u2"]),
     ("lookup.table_1d", {"breakpoints": [-1.0, 0.0, 1.0], "values": [0.0, 0.5, 2.0]}, ["u"]),
     ("math.sign", {}, ["u"]),

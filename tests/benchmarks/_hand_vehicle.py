@@ -22,9 +22,12 @@ the continuous blocks whose outputs a derivative reads (directly or through othe
 continuous blocks); the others are recomputed at the next tick before the log reads
 them. No finite check (the engine checks every signal and state every tick).
 
-Every block the diagram has is called, also the ones whose outputs a switch throws away
-(the road driver with ``mission: 1``, slip control with ``slip_control: 0``): the loop
-computes the same equations as the diagram, so its log equals blocksim's bit for bit.
+Every block the plan computes is called, also the ones whose outputs a switch throws
+away while they are logged (the detailed car's road driver and slip control); a block the
+plan does not compute (the simplified car's road driver with ``mission: 1``: nothing of
+it is logged, and the pedal switches never pass it, blocksim.reduction) is not called
+either: the loop computes the same equations as the diagram's run, so its log equals
+blocksim's bit for bit.
 
 The loop is compiled with ``_nrt=False`` like blocksim's units (it allocates nothing; no
 reference counting of the record arrays). Compiled as it stands, every kernel is a call,
@@ -164,7 +167,11 @@ S_BLOCKS = ["car.env", "car.mission_is", "car.rear_is", "car.x", "car.road", "ze
             "car.accel", "car.brake", "car.steer_brake", "car.T_brake", "car.road_load",
             "car.w_ext", "car.w_ext_mean", "car.T_w_each", "car.P_motors", "car.battery",
             "P_aero", "P_wheels", "traction", "braking", "powers", "kWh", "energy"]
-S_ORDER = [*S_BLOCKS[:21], "car.car", *S_BLOCKS[21:]]
+#: the order as the plan runs it: the constant-controlled switches are copies of the input
+#: they pass, and what only they read is not computed (blocksim.reduction): the road
+#: driver (mission 1) and the two switch controls
+S_SKIPPED = ("car.driver_road", "car.mission_is", "car.rear_is")
+S_ORDER = [n for n in [*S_BLOCKS[:21], "car.car", *S_BLOCKS[21:]] if n not in S_SKIPPED]
 S_KINDS = {**{n: ("constant", 1) for n in ("car.env", "car.mission_is", "car.rear_is",
                                            "zero", "car.w_ext", "car.w_ext_mean")},
            "car.road": ("discrete", 1),
@@ -175,7 +182,7 @@ S_STAGE = ["car.car", "car.w_M", "car.motor_rl", "car.motor_rr", "car.T_drive_rl
            "car.road_load", "car.car", "car.P_motors", "car.battery", "P_aero", "P_wheels",
            "traction", "braking", "powers", "kWh"]
 S_DERIVS = ["car.x", "car.car", "car.motor_rl", "car.motor_rr", "car.battery", "energy"]
-S_UPDATES = ["car.driver_road", "car.driver_cycle"]
+S_UPDATES = ["car.driver_cycle"]
 S_LOG = [("car.v", "y", 0), ("car.driver_cycle", "v_ref", 0), ("car.accel", "y", 0),
          ("car.brake", "y", 0), ("car.driver_cycle", "outside", 0),
          ("car.driver_cycle", "t_outside", 0), ("car.driver_cycle", "e_rms", 0),
@@ -200,9 +207,7 @@ def build_simple(checked: Any, inline: bool | str = False
     wheel_out, wheel_der = k("car.car"), k("car.car", "derivative")
     gain_out = k("car.v")
     mot_out, mot_der = k("car.motor_rl"), k("car.motor_rl", "derivative")
-    sw_out = k("car.T_drive_rl")
     sum_out = k("car.T_drive")
-    dr_out, dr_upd = k("car.driver_road"), k("car.driver_road", "update")
     dc_out, dc_upd = k("car.driver_cycle"), k("car.driver_cycle", "update")
     sb_out = k("car.steer_brake")
     rl_out = k("car.road_load")
@@ -210,9 +215,8 @@ def build_simple(checked: Any, inline: bool | str = False
     prod_out = k("P_aero")
     sat_out = k("traction")
     mux_out = k("powers")
-    same = {"zero": ["car.mission_is", "car.rear_is"], "car.v": ["car.w_M", "car.T_w_each",
-            "car.w_ext_mean", "kWh"], "car.x": ["energy"], "car.motor_rl": ["car.motor_rr"],
-            "car.T_drive_rl": ["car.T_drive_rr", "car.accel", "car.brake"],
+    same = {"car.v": ["car.w_M", "car.T_w_each", "car.w_ext_mean", "kWh"],
+            "car.x": ["energy"], "car.motor_rl": ["car.motor_rr"],
             "car.T_drive": ["car.T_brake", "car.w_ext", "car.P_motors"],
             "P_aero": ["P_wheels"], "traction": ["braking"]}
     for a, bs in same.items():
@@ -229,8 +233,6 @@ def build_simple(checked: Any, inline: bool | str = False
         #                                   the u of sources
         # ---- signals: each block's outputs, named after the block
         env = zeros(local(0, 4))          # rho, v_wind, T_amb, p_amb
-        mis = zeros(local(0, 1))          # mission_is.y
-        rear = zeros(local(0, 1))         # rear_is.y
         xpos = zeros(local(0, 1))         # x.y (distance)
         road = zeros(local(0, 7))         # mu_fl, mu_fr, mu_rl, mu_rr, alpha, kappa, s
         zero = zeros(local(0, 1))
@@ -238,11 +240,8 @@ def build_simple(checked: Any, inline: bool | str = False
         wM = zeros(local(0, 1))
         mrl = zeros(local(0, 5))          # T_w, T_e, w_M, P_elec, P_loss
         mrr = zeros(local(0, 5))
-        tdrl = zeros(local(0, 1))
-        tdrr = zeros(local(0, 1))
         td = zeros(local(0, 1))           # T_drive.y
         v = zeros(local(0, 1))            # v.y
-        dr = zeros(local(0, 6))           # road driver: accel, brake, v_ref, a_des, lap, ...
         dc = zeros(local(0, 9))           # cycle driver: accel, brake, v_ref, a_des, outside,
         #                                   t_outside, e_rms, band_lo, band_hi
         acc = zeros(local(0, 1))
@@ -269,12 +268,7 @@ def build_simple(checked: Any, inline: bool | str = False
         u_car = zeros(local(0, 5))        # T_drive, T_brake, F_res, Fz, w_ext
         u_mrl = zeros(local(0, 2))        # T_ref, w_w
         u_mrr = zeros(local(0, 2))
-        u_tdrl = zeros(local(0, 3))       # u1, control, u2
-        u_tdrr = zeros(local(0, 3))
         u_td = zeros(local(0, 2))
-        u_dr = zeros(local(0, 2))         # x, v
-        u_acc = zeros(local(0, 3))
-        u_brk = zeros(local(0, 3))
         u_sb = zeros(local(0, 4))         # accel, brake, w_M_rl, w_M_rr
         u_rl = zeros(local(0, 4))         # v, rho, v_wind, alpha
         u_wext = zeros(local(0, 2))
@@ -308,10 +302,7 @@ def build_simple(checked: Any, inline: bool | str = False
         k_mrr = zeros(local(4, 1))
         k_bat = zeros(local(4, 1))
         k_en = zeros(local(4, 7))
-        z_dr = local(0, 4)
         z_dc = local(0, 3)
-        for i in range(4):
-            z_dr[i] = z0[i]
         for i in range(3):
             z_dc[i] = z0[4 + i]
         h2 = h * 0.5
@@ -354,8 +345,6 @@ def build_simple(checked: Any, inline: bool | str = False
                 major = s == 0
                 if major and first:
                     env_out(ts, e0, e0, e0, P_env, env)
-                    const_out(ts, e0, e0, e0, P_mis, mis)
-                    const_out(ts, e0, e0, e0, P_rear, rear)
                 if major:
                     int_out(ts, xs_x, e0, v, P_x, xpos)
                     road_out(ts, e0, e0, xpos, P_road, road)
@@ -374,31 +363,14 @@ def build_simple(checked: Any, inline: bool | str = False
                 u_mrr[0] = sb[1]
                 u_mrr[1] = car[0]
                 mot_out(ts, xs_mrr, e0, u_mrr, P_mrr, mrr)
-                u_tdrl[0] = zero[0]
-                u_tdrl[1] = rear[0]
-                u_tdrl[2] = mrl[0]
-                sw_out(ts, e0, e0, u_tdrl, P_tdrl, tdrl)
-                u_tdrr[0] = zero[0]
-                u_tdrr[1] = rear[0]
-                u_tdrr[2] = mrr[0]
-                sw_out(ts, e0, e0, u_tdrr, P_tdrr, tdrr)
-                u_td[0] = tdrl[0]
-                u_td[1] = tdrr[0]
+                u_td[0] = mrl[0]  # the switches T_drive_rl/rr: copies (rear_torque 0)
+                u_td[1] = mrr[0]
                 sum_out(ts, e0, e0, u_td, P_td, td)
                 gain_out(ts, e0, e0, w_car, P_v, v)
                 if major and drv:
-                    u_dr[0] = xpos[0]
-                    u_dr[1] = v[0]
-                    dr_out(ts, e0, z_dr, u_dr, P_dr, dr)
                     dc_out(ts, e0, z_dc, v, P_dc, dc)
-                    u_acc[0] = dc[0]
-                    u_acc[1] = mis[0]
-                    u_acc[2] = dr[0]
-                    sw_out(ts, e0, e0, u_acc, P_acc, acc)
-                    u_brk[0] = dc[1]
-                    u_brk[1] = mis[0]
-                    u_brk[2] = dr[1]
-                    sw_out(ts, e0, e0, u_brk, P_brk, brk)
+                    acc[0] = dc[0]  # the pedal switches: copies (mission 1)
+                    brk[0] = dc[1]
                 u_sb[0] = acc[0]
                 u_sb[1] = brk[0]
                 u_sb[2] = wM[0]
@@ -465,9 +437,6 @@ def build_simple(checked: Any, inline: bool | str = False
                         row += 1
                     # ======== discrete updates, on this tick's outputs
                     if drv:
-                        u_dr[0] = xpos[0]
-                        u_dr[1] = v[0]
-                        dr_upd(ts, e0, z_dr, u_dr, P_dr)
                         dc_upd(ts, e0, z_dc, v, P_dc)
                     if k == n_steps:
                         return row

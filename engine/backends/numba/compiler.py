@@ -301,7 +301,11 @@ class Compiler:
             mod = llvm.parse_assembly(text)
             for i, is_linked in enumerate(linked):
                 if is_linked:
-                    mod.link_in(units[i].library._get_module_for_linking().clone())
+                    unit_mod = units[i].library._get_module_for_linking().clone()
+                    for fn in unit_mod.functions:
+                        if fn.name == units[i].name:
+                            fn.add_function_attribute("alwaysinline")
+                    mod.link_in(unit_mod)
             entries = set(codegen.FIXED_ENTRIES + codegen.VARIABLE_ENTRIES)
             # the loop's own entries stay visible, nothing else; what was linked in is
             # renamed for this loop: with the names of the units' functions and helpers

@@ -226,6 +226,8 @@ def _inputs(prog: Program) -> None:
 def _units(prog: Program) -> None:
     index: dict[UnitSpec, int] = {}
     for bp in prog.plan.blocks:
+        if bp.name in prog.plan.not_computed:
+            continue
         nx, nz = bp.x[1] - bp.x[0], bp.z[1] - bp.z[0]
         roles = [(Role.OUTPUT, bp.has_output, bp.y[1] - bp.y[0]),
                  (Role.DERIVATIVE, bp.has_derivative, nx), (Role.UPDATE, bp.has_update, 0)]
