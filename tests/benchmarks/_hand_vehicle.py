@@ -488,8 +488,12 @@ D_BLOCKS = ["car.env", "car.mission_is", "car.request_is", "car.slip_on", "car.r
             "kWh", "energy"]
 _W = "car.chassis.wheel_"
 _T = "car.chassis.tyre_"
-D_ORDER = [*D_BLOCKS[:24], _W + "rl", _T + "rr", _W + "rr", _W + "fl", _T + "fl", _W + "fl",
-           _W + "fr", _T + "fr", "car.chassis.body", _W + "fr", *D_BLOCKS[29:]]
+#: the order as the plan runs it: the constant-controlled switches are copies of the input
+#: they pass, and their four controls are not computed (blocksim.reduction)
+D_SKIPPED = ("car.mission_is", "car.request_is", "car.slip_on", "car.rear_is")
+D_ORDER = [n for n in [*D_BLOCKS[:24], _W + "rl", _T + "rr", _W + "rr", _W + "fl", _T + "fl",
+                       _W + "fl", _W + "fr", _T + "fr", "car.chassis.body", _W + "fr",
+                       *D_BLOCKS[29:]] if n not in D_SKIPPED]
 D_KINDS = {**{n: ("constant", 1) for n in D_BLOCKS[:8]},
            "car.road": ("discrete", 1), "car.slip_rl": ("discrete", 1),
            "car.slip_rr": ("discrete", 1),
@@ -526,7 +530,6 @@ def build_detailed(checked: Any, inline: bool | str = False
     road_out = k("car.road")
     dr_out, dr_upd = k("car.driver_road"), k("car.driver_road", "update")
     dc_out, dc_upd = k("car.driver_cycle"), k("car.driver_cycle", "update")
-    sw_out = k("car.accel")
     wheel_out, wheel_der = k(_W + "rl"), k(_W + "rl", "derivative")
     gain_out = k("car.w_M_rl")
     mot_out, mot_der = k("car.motor_rl"), k("car.motor_rl", "derivative")
@@ -539,9 +542,8 @@ def build_detailed(checked: Any, inline: bool | str = False
     sat_out = k("traction")
     mux_out = k("powers")
     int_out, int_der = k("energy"), k("energy", "derivative")
-    same = {"zero": D_BLOCKS[1:7], "car.accel": ["car.brake", "car.T_drive_rl",
-            "car.T_drive_rr", "car.T_req_rl", "car.T_req_rr", "car.T_ref_rl", "car.T_ref_rr"],
-            _W + "rl": [_W + "rr", _W + "fl", _W + "fr"], "car.w_M_rl": ["car.w_M_rr", "kWh"],
+    same = {"zero": D_BLOCKS[5:7], _W + "rl": [_W + "rr", _W + "fl", _W + "fr"],
+            "car.w_M_rl": ["car.w_M_rr", "kWh"],
             "car.motor_rl": ["car.motor_rr"], _T + "rl": [_T + "rr", _T + "fl", _T + "fr"],
             "car.slip_rl": ["car.slip_rr"], "car.P_motors": ["P_brake", "P_slip", "P_roll",
                                                              "P_wheels"],
@@ -562,11 +564,7 @@ def build_detailed(checked: Any, inline: bool | str = False
         #                                   the u of sources
         # ---- signals: each block's outputs, named after the block
         env = zeros(local(0, 4))          # rho, v_wind, T_amb, p_amb
-        mis = zeros(local(0, 1))          # the constants
-        req = zeros(local(0, 1))
-        slon = zeros(local(0, 1))
-        rear = zeros(local(0, 1))
-        noT = zeros(local(0, 1))
+        noT = zeros(local(0, 1))          # the constants
         nod = zeros(local(0, 1))
         zero = zeros(local(0, 1))
         body = zeros(local(0, 9))         # v, x, a, Fz_front, Fz_rear, F_aero, F_grade,
@@ -620,8 +618,6 @@ def build_detailed(checked: Any, inline: bool | str = False
         # ---- inputs of the blocks that read several blocks' outputs
         u_body = zeros(local(0, 7))       # Fx_fl, Fx_fr, Fx_rl, Fx_rr, rho, v_wind, alpha
         u_dr = zeros(local(0, 2))         # x, v
-        u_acc = zeros(local(0, 3))        # switches: u1, control, u2
-        u_brk = zeros(local(0, 3))
         u_wrl = zeros(local(0, 5))        # wheels: T_drive, T_brake, Fx, Fz, w_ext
         u_wrr = zeros(local(0, 5))
         u_wfl = zeros(local(0, 5))
@@ -632,15 +628,9 @@ def build_detailed(checked: Any, inline: bool | str = False
         u_tfr = zeros(local(0, 4))
         u_mrl = zeros(local(0, 2))        # motors: T_ref, w_w
         u_mrr = zeros(local(0, 2))
-        u_tdrl = zeros(local(0, 3))
-        u_tdrr = zeros(local(0, 3))
         u_sb = zeros(local(0, 4))         # accel, brake, w_M_rl, w_M_rr
-        u_rqrl = zeros(local(0, 3))
-        u_rqrr = zeros(local(0, 3))
         u_srl = zeros(local(0, 2))        # slip control: T_in, w
         u_srr = zeros(local(0, 2))
-        u_rfrl = zeros(local(0, 3))
-        u_rfrr = zeros(local(0, 3))
         u_Pm = zeros(local(0, 2))
         u_P4 = zeros(local(0, 4))         # P_brake, P_slip, P_roll (in turn)
         u_pa = zeros(local(0, 2))
@@ -745,10 +735,6 @@ def build_detailed(checked: Any, inline: bool | str = False
                 major = s == 0
                 if major and first:
                     env_out(ts, e0, e0, e0, P_env, env)
-                    const_out(ts, e0, e0, e0, P_mis, mis)
-                    const_out(ts, e0, e0, e0, P_req, req)
-                    const_out(ts, e0, e0, e0, P_slon, slon)
-                    const_out(ts, e0, e0, e0, P_rear, rear)
                     const_out(ts, e0, e0, e0, P_noT, noT)
                     const_out(ts, e0, e0, e0, P_nod, nod)
                     const_out(ts, e0, e0, e0, P_zero, zero)
@@ -767,14 +753,8 @@ def build_detailed(checked: Any, inline: bool | str = False
                         u_dr[1] = body[0]
                         dr_out(ts, e0, z_dr, u_dr, P_dr, dr)
                         dc_out(ts, e0, z_dc, v_body, P_dc, dc)
-                        u_acc[0] = dc[0]
-                        u_acc[1] = mis[0]
-                        u_acc[2] = dr[0]
-                        sw_out(ts, e0, e0, u_acc, P_acc, acc)
-                        u_brk[0] = dc[1]
-                        u_brk[1] = mis[0]
-                        u_brk[2] = dr[1]
-                        sw_out(ts, e0, e0, u_brk, P_brk, brk)
+                        acc[0] = dc[0]  # the pedal switches: copies (mission 1)
+                        brk[0] = dc[1]
                 u_wrl[0] = tdrl[0]
                 u_wrl[1] = sb[4]
                 u_wrl[2] = trl[0]
@@ -785,10 +765,7 @@ def build_detailed(checked: Any, inline: bool | str = False
                 u_mrl[0] = rfrl[0]
                 u_mrl[1] = wrl[0]
                 mot_out(ts, xs_mrl, e0, u_mrl, P_mrl, mrl)
-                u_tdrl[0] = zero[0]
-                u_tdrl[1] = rear[0]
-                u_tdrl[2] = mrl[0]
-                sw_out(ts, e0, e0, u_tdrl, P_tdrl, tdrl)
+                tdrl[0] = mrl[0]  # T_drive_rl: a copy (rear_torque 0)
                 u_trl[0] = wrl[0]
                 u_trl[1] = body[0]
                 u_trl[2] = body[4]
@@ -809,10 +786,7 @@ def build_detailed(checked: Any, inline: bool | str = False
                 u_mrr[0] = rfrr[0]
                 u_mrr[1] = wrr[0]
                 mot_out(ts, xs_mrr, e0, u_mrr, P_mrr, mrr)
-                u_tdrr[0] = zero[0]
-                u_tdrr[1] = rear[0]
-                u_tdrr[2] = mrr[0]
-                sw_out(ts, e0, e0, u_tdrr, P_tdrr, tdrr)
+                tdrr[0] = mrr[0]
                 u_wrl[0] = tdrl[0]
                 u_wrl[1] = sb[4]
                 u_wrl[2] = trl[0]
@@ -860,14 +834,8 @@ def build_detailed(checked: Any, inline: bool | str = False
                 u_wfr[2] = tfr[0]
                 u_wfr[3] = body[3]
                 wheel_out(ts, xs_wfr, e0, u_wfr, P_wfr, wfr)
-                u_rqrl[0] = zero[0]
-                u_rqrl[1] = req[0]
-                u_rqrl[2] = sb[0]
-                sw_out(ts, e0, e0, u_rqrl, P_rqrl, rqrl)
-                u_rqrr[0] = zero[0]
-                u_rqrr[1] = req[0]
-                u_rqrr[2] = sb[1]
-                sw_out(ts, e0, e0, u_rqrr, P_rqrr, rqrr)
+                rqrl[0] = sb[0]  # T_req_rl/rr: copies of steer & brake's references
+                rqrr[0] = sb[1]
                 if major:
                     u_srl[0] = rqrl[0]
                     u_srl[1] = wMrl[0]
@@ -875,14 +843,8 @@ def build_detailed(checked: Any, inline: bool | str = False
                     u_srr[0] = rqrr[0]
                     u_srr[1] = wMrr[0]
                     slip_out(ts, e0, z_srr, u_srr, P_srr, srr)
-                u_rfrl[0] = srl[0]
-                u_rfrl[1] = slon[0]
-                u_rfrl[2] = rqrl[0]
-                sw_out(ts, e0, e0, u_rfrl, P_rfrl, rfrl)
-                u_rfrr[0] = srr[0]
-                u_rfrr[1] = slon[0]
-                u_rfrr[2] = rqrr[0]
-                sw_out(ts, e0, e0, u_rfrr, P_rfrr, rfrr)
+                rfrl[0] = rqrl[0]  # T_ref_rl/rr: copies (slip_control 0; slip control
+                rfrr[0] = rqrr[0]  # still runs: its mode is logged)
                 u_Pm[0] = mrl[3]
                 u_Pm[1] = mrr[3]
                 sum_out(ts, e0, e0, u_Pm, P_Pm, Pm)

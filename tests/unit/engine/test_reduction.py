@@ -179,3 +179,59 @@ def test_a_sweep_of_the_constant_plans_each_run_again(batched):
                 for v in values]
     assert list(table["y_end"]) == separate
     assert separate[0] != separate[1]
+
+
+#: the blocks of the random diagrams: (type, params, inputs)
+_KINDS = [
+    ("math.gain", {"k": -0.7}, ["u"]),
+    ("math.sum", {"signs": "+-"}, ["u1", "u2"]),
+    ("math.product", {"ops": "**"}, ["u1", "u2"]),
+    ("discrete.unit_delay", {"Ts": 2e-3}, ["u"]),
+    ("linear.first_order", {"tau": 0.02}, ["u"]),
+    ("math.saturation", {"lower": -1.0, "upper": 1.0}, ["u"]),
+]
+
+
+@st.composite
+def switched_diagrams(draw) -> tuple[dict, dict]:
+    """A random DAG of sources, switches with a constant control and other blocks, and
+    the same diagram with every control from a block that is not constant."""
+    n = draw(st.integers(3, 12))
+    blocks: dict = {"s0": {"type": "sources.sine", "params": {"frequency": 3.0}},
+                    "s1": {"type": "sources.step", "params": {"t_step": 0.01}}}
+    conns: list[str] = []
+    names = ["s0", "s1"]
+    controls = []
+    for i in range(n):
+        name = f"b{i}"
+        if draw(st.booleans()):
+            criterion = draw(st.sampled_from([">=", "!=0"]))
+            blocks[name] = {"type": "routing.switch", "params": {"criterion": criterion}}
+            c = f"c{i}"
+            controls.append((c, draw(st.sampled_from([-1.0, 0.0, 1.0]))))
+            conns += [f"{draw(st.sampled_from(names))}.y -> {name}.u1",
+                      f"{c}.y -> {name}.control",
+                      f"{draw(st.sampled_from(names))}.y -> {name}.u2"]
+        else:
+            typ, params, ports = draw(st.sampled_from(_KINDS))
+            blocks[name] = {"type": typ, "params": dict(params)}
+            conns += [f"{draw(st.sampled_from(names))}.y -> {name}.{p}" for p in ports]
+        names.append(name)
+    logged = draw(st.lists(st.sampled_from(names), min_size=1, max_size=3, unique=True))
+    base = {"blocksim": 1, "connections": conns,
+            "solver": {"method": "heun", "step": 1e-3, "t_end": 0.03},
+            "log": {"signals": [f"{b}.y" for b in logged]}}
+    folded = {**base, "blocks": {**blocks, **{c: constant(v) for c, v in controls}}}
+    whole = {**base, "blocks": {**blocks, **{c: held(v) for c, v in controls}}}
+    return folded, whole
+
+
+@settings(max_examples=60, deadline=None)
+@given(pair=switched_diagrams())
+def test_random_diagrams_log_what_the_whole_diagram_computes(pair):
+    """Whatever is folded or not computed, the logged values are bit for bit those of the
+    same diagram whose controls are not constant (python backend; no block there is
+    reduced)."""
+    folded, whole = pair
+    assert not plan_for(blocksim.load(whole)).not_computed
+    np.testing.assert_array_equal(run(folded, "python"), run(whole, "python"))
