@@ -183,7 +183,8 @@ class Block:
         values concatenated in that order), or None (no simpler form). A switch with a
         constant control passes one data input: ``(("u1",), copy)``. The engine then
         computes neither the other inputs nor what feeds only them
-        (:mod:`blocksim.reduction`). Default: None."""
+        (:mod:`blocksim.reduction`). Asked of blocks without states only (a derivative
+        or update kernel reads every input). Default: None."""
         return None
 
     def infer_output_widths(self, input_widths: dict[str, int]) -> dict[str, int]:

@@ -52,7 +52,8 @@ def reduce_plan(checked: Checked, blocks: list[BlockPlan], logged: Iterable[str]
     (``logged``: the names of the blocks with a logged signal)."""
     from .stepped import is_stepped
 
-    candidates = [bp for bp in blocks if type(bp.block).reduced is not Block.reduced]
+    candidates = [bp for bp in blocks if type(bp.block).reduced is not Block.reduced
+                  and not (bp.has_derivative or bp.has_update)]  # (kernels of all inputs)
     if not candidates:
         return Reduced()
     index = {bp.name: bp for bp in blocks}
