@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .block import Block
+from .errors import BlocksimError
 
 if TYPE_CHECKING:
     from .checks import Checked
@@ -75,6 +76,15 @@ def reduce_plan(checked: Checked, blocks: list[BlockPlan], logged: Iterable[str]
         if form is None:
             continue
         reads, kernel = form
+        names = [p.name for p in bp.block.input_ports()]
+        unknown = [r for r in reads if r not in names]
+        if unknown or not callable(kernel):
+            what = (f"inputs it does not have ({', '.join(map(repr, unknown))}; its inputs: "
+                    f"{', '.join(names)})" if unknown else f"a kernel that is not a function "
+                    f"({kernel!r})")
+            raise BlocksimError(f"block '{bp.name}' ({bp.block.type_name}): its reduced() "
+                                f"gave {what}; a fault of the block type: report it to its "
+                                "author")
         simpler = copy.copy(bp.block)
         simpler.output = kernel  # type: ignore[misc]
         out.simpler[bp.index] = (simpler, _indices(checked, bp, reads))

@@ -235,3 +235,12 @@ def test_random_diagrams_log_what_the_whole_diagram_computes(pair):
     folded, whole = pair
     assert not plan_for(blocksim.load(whole)).not_computed
     np.testing.assert_array_equal(run(folded, "python"), run(whole, "python"))
+
+
+def test_a_block_type_whose_reduced_form_is_wrong_gets_a_clear_error(monkeypatch):
+    from blocksim.errors import BlocksimError
+
+    monkeypatch.setattr(r.Switch, "reduced", lambda self, constant: (("u3",), r.copy_output))
+    with pytest.raises(BlocksimError, match=r"block 'sw' \(routing.switch\): its reduced\(\) "
+                       r"gave inputs it does not have \('u3'; its inputs: u1, control, u2\)"):
+        plan_for(blocksim.load(diagram(constant(1.0))))
