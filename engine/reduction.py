@@ -113,7 +113,7 @@ def reduce_plan(checked: Checked, blocks: list[BlockPlan], logged: Iterable[str]
                 if feeder not in needed:
                     needed.add(feeder)
                     stack.append(feeder)
-    for name in upstream - needed:
+    for name in [n for n in index if n in upstream and n not in needed]:  # diagram order
         why = [reason for (dst, port), reason in dropped.items()
                if drivers[(dst, port)].src[0] == name]
         out.skipped[index[name].index] = "; ".join(why) or "it feeds only blocks not computed"
