@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .block import Block
+from .block import Block, Port
 from .errors import BlocksimError
 
 if TYPE_CHECKING:
@@ -122,13 +122,20 @@ def reduce_plan(checked: Checked, blocks: list[BlockPlan], logged: Iterable[str]
 
 def _indices(checked: Checked, bp: BlockPlan, ports: tuple[str, ...]) -> np.ndarray:
     """The signal indices of inputs ``ports`` of ``bp``, in that order."""
-    at, offset = {}, 0
-    for port in bp.block.input_ports():
-        w = checked.widths[(bp.name, port.name)]
-        at[port.name] = bp.in_idx[offset:offset + w]
-        offset += w
-    parts = [at[p] for p in ports]
+    at = _slices(checked, bp.name, bp.block.input_ports())
+    parts = [bp.in_idx[at[p]] for p in ports]
     return np.concatenate(parts) if parts else np.zeros(0, dtype=np.int64)
+
+
+def _slices(checked: Checked, name: str, ports: Iterable[Port]) -> dict[str, slice]:
+    """Where each of ``ports`` (a block's inputs or outputs, in order) sits in the
+    block's vector of them."""
+    out, offset = {}, 0
+    for port in ports:
+        w = checked.widths[(name, port.name)]
+        out[port.name] = slice(offset, offset + w)
+        offset += w
+    return out
 
 
 def _upstream(checked: Checked, names: set[str]) -> set[str]:
@@ -187,10 +194,4 @@ class _Constants:
         y = self.outputs(name)
         if y is None:
             return None
-        offset = 0
-        for p in self.index[name].block.output_ports():
-            w = self.checked.widths[(name, p.name)]
-            if p.name == port:
-                return y[offset:offset + w]
-            offset += w
-        raise AssertionError(f"block '{name}' has no output '{port}'")
+        return y[_slices(self.checked, name, self.index[name].block.output_ports())[port]]
